@@ -1,0 +1,15 @@
+add_library(wetbase_service_lib
+  scene_json.cpp
+  summary.cpp
+  args.cpp
+  cmd_run.cpp
+  cmd_bench.cpp
+  cmd_demo.cpp
+)
+target_include_directories(wetbase_service_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(wetbase_service_lib
+  PUBLIC wetbase_sim_core wetbase_calib wetbase_db nlohmann_json::nlohmann_json
+  PRIVATE wetbase_warnings)
+
+add_executable(wetbase main.cpp)
+target_link_libraries(wetbase PRIVATE wetbase_service_lib wetbase_warnings)

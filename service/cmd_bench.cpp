@@ -1,0 +1,120 @@
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "service/commands.hpp"
+#include "service/summary.hpp"
+#include "sim_core/measure.hpp"
+#include "sim_core/named_scenes.hpp"
+
+namespace wetbase::service {
+
+namespace {
+void progress_line(const char* line) {
+  std::fprintf(stderr, "  %s\n", line);
+}
+}  // namespace
+
+int bench_command(const std::vector<std::string>& raw) {
+  Args args(raw);
+  std::string scene_name = "dense-bed", steps_text = "2000", threads_text = "1";
+  std::string cache_dir = sim::default_cache_dir(), particles_text, settle_cap_text;
+  double settle_cap_s = 0.6;
+  bool json_out = false;
+  std::uint64_t steps = 0;
+  int threads = 1;
+  std::uint32_t particles = sim::kDenseBedParticles;
+  try {
+    json_out = args.flag("--json");
+    args.value("--scene", scene_name);
+    args.value("--steps", steps_text);
+    args.value("--threads", threads_text);
+    args.value("--cache-dir", cache_dir);
+    args.value("--particles", particles_text);
+    args.value("--settle-cap", settle_cap_text);
+    if (!settle_cap_text.empty())
+      settle_cap_s = parse_number("--settle-cap", settle_cap_text, 1e-4, 10);
+    if (!args.positional().empty())
+      throw std::invalid_argument("unexpected argument");
+    if (scene_name != "dense-bed") {
+      throw std::invalid_argument("--scene must be one of: dense-bed (got '" + scene_name + "')");
+    }
+    steps = static_cast<std::uint64_t>(parse_number("--steps", steps_text, 1, 1e9));
+    threads = static_cast<int>(parse_number("--threads", threads_text, 1, 256));
+    if (!particles_text.empty()) {
+      particles = static_cast<std::uint32_t>(parse_number("--particles", particles_text, 10, 2e6));
+    }
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr,
+                 "wetbase bench: %s\nusage: wetbase bench [--scene dense-bed] [--steps N] "
+                 "[--threads T] [--json] [--cache-dir DIR] [--particles N] [--settle-cap S]\n",
+                 e.what());
+    return 2;
+  }
+
+  try {
+    sim::World world(sim::dense_bed_scene(particles, threads));
+    std::filesystem::create_directories(cache_dir);
+    std::fprintf(stderr, "bench: dense bed of %u particles (cache %s)\n", particles,
+                 cache_dir.c_str());
+    const sim::SettledBed bed =
+        sim::settle_dense_bed(world, cache_dir, progress_line, settle_cap_s, 0.5 * settle_cap_s);
+    if (!bed.from_cache) {
+      std::fprintf(stderr, "bench: settled in %.1f s wall (%.3f s simulated), cached at %s\n",
+                   bed.settle_wall_s, bed.settle_simulated_s, bed.checkpoint_path.c_str());
+    }
+    // Warm-up: caches, page faults and the first rebuilds do not count.
+    world.run_steps(std::min<std::uint64_t>(200, steps / 10 + 1));
+    const std::uint64_t builds_before = world.state().neighbors.build_count;
+    const auto start = std::chrono::steady_clock::now();
+    world.run_steps(steps);
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const std::uint64_t rebuilds = world.state().neighbors.build_count - builds_before;
+
+    const double n = static_cast<double>(world.particle_count());
+    const double contacts = static_cast<double>(world.contact_count());
+    nlohmann::json out;
+    out["scene"] = scene_name;
+    out["particles"] = world.particle_count();
+    out["steps"] = steps;
+    out["threads"] = threads;
+    out["time_step_s"] = world.time_step_s();
+    out["wall_s"] = wall;
+    out["particle_steps_per_s"] = n * static_cast<double>(steps) / wall;
+    out["contacts_per_particle"] = 2.0 * contacts / n;
+    out["neighbor_candidates_per_particle"] =
+        2.0 * static_cast<double>(world.state().neighbors.size()) / n;
+    out["ns_per_contact"] =
+        contacts > 0 ? 1e9 * wall / (static_cast<double>(steps) * contacts) : 0.0;
+    out["rebuilds_per_1000_steps"] =
+        1000.0 * static_cast<double>(rebuilds) / static_cast<double>(steps);
+    out["fill_height_m"] = sim::fill_height_m(world);
+    out["state_hash"] = hex64(world.state_hash());
+    out["bed_from_cache"] = bed.from_cache;
+    if (json_out) {
+      std::printf("%s\n", out.dump().c_str());
+    } else {
+      std::printf("dense-bed: %zu particles, %llu steps, %d thread(s), dt %.3g s\n",
+                  world.particle_count(), static_cast<unsigned long long>(steps), threads,
+                  world.time_step_s());
+      std::printf(
+          "  %.4g particle-steps/s (%.3f s wall), %.2f contacts and %.2f neighbour "
+          "candidates per particle, %.1f ns per contact, %.2f rebuilds per 1000 steps\n",
+          out["particle_steps_per_s"].get<double>(), wall,
+          out["contacts_per_particle"].get<double>(),
+          out["neighbor_candidates_per_particle"].get<double>(),
+          out["ns_per_contact"].get<double>(), out["rebuilds_per_1000_steps"].get<double>());
+      std::printf("  state hash %s\n", out["state_hash"].get<std::string>().c_str());
+    }
+    return 0;
+  } catch (const sim::SimulationError& e) {
+    std::fprintf(stderr, "wetbase bench: simulation stopped: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "wetbase bench: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace wetbase::service

@@ -1,0 +1,32 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace wetbase::service {
+
+// Each subcommand takes its arguments (after the subcommand name) and returns the exit code:
+// 0 success, 1 runtime failure (e.g. an unstable simulation), 2 bad usage or bad input.
+int run_command(const std::vector<std::string>& args);
+int bench_command(const std::vector<std::string>& args);
+int demo_command(const std::vector<std::string>& args);
+
+// Small argument scanner shared by the subcommands: --flag, --key value.
+class Args {
+ public:
+  explicit Args(std::vector<std::string> args) : args_(std::move(args)) {}
+  bool flag(const std::string& name);
+  // Value after --name; throws std::invalid_argument when the value is missing.
+  bool value(const std::string& name, std::string& out);
+  // Remaining positional arguments; throws on any unknown --option left.
+  std::vector<std::string> positional() const;
+
+ private:
+  std::vector<std::string> args_;
+  std::vector<bool> used_ = std::vector<bool>(args_.size(), false);
+};
+
+// Parses a number argument; throws std::invalid_argument naming the option and range.
+double parse_number(const std::string& option, const std::string& text, double lo, double hi);
+
+}  // namespace wetbase::service

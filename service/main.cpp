@@ -1,0 +1,60 @@
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "service/commands.hpp"
+#include "sim_core/version.hpp"
+
+namespace {
+
+constexpr const char* kUsage = R"(wetbase - virtual LWD and DCP tests of moist granular base (DEM)
+
+Usage: wetbase <command> [options]
+
+Commands:
+  run SCENE.json [--until SECONDS] [--json]
+        Run a scene described in JSON and print its final state summary.
+  bench [--scene dense-bed] [--steps N] [--threads T] [--json] [--cache-dir DIR]
+        [--particles N] [--settle-cap S]
+        Time N steps of a named benchmark scene (particle-steps per second). The settled bed
+        is built once (settling capped at S s simulated, default 0.6) and cached in DIR.
+  demo [--particles N] [--threads T] [--json]
+        Drop and settle a few thousand granite spheres in a cylinder; print what was measured.
+
+Options:
+  --help       Show this help (also: wetbase <command> --help)
+  --version    Print the version
+
+Documentation: README.md, docs/step.md, docs/scene-format.md
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    std::fputs(kUsage, args.empty() ? stderr : stdout);
+    return args.empty() ? 2 : 0;
+  }
+  if (args[0] == "--version") {
+    std::printf("wetbase %s\n", wetbase::kVersion);
+    return 0;
+  }
+  const std::string command = args[0];
+  args.erase(args.begin());
+  for (const std::string& a : args) {
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+  }
+  if (command == "run")
+    return wetbase::service::run_command(args);
+  if (command == "bench")
+    return wetbase::service::bench_command(args);
+  if (command == "demo")
+    return wetbase::service::demo_command(args);
+  std::fprintf(stderr, "wetbase: unknown command '%s' (see wetbase --help)\n", command.c_str());
+  return 2;
+}

@@ -1,0 +1,260 @@
+// Checkpoint file layout (little-endian, as written by x86-64 / aarch64):
+//   char[16] magic "WETBASE-CKPT\0\0\0\0", u32 format version, string engine version,
+//   u64 particle count, u64 body count, f64 time, u64 step, string rng state,
+//   per-particle arrays (position, velocity, spin, force, torque, floor / cylinder / body
+//   histories, radius and material for verification), bodies (z, vz, contact force, load, held),
+//   neighbour list (first, second, history, incidence, positions at build, listed gap, builds),
+//   u64 trailer = FNV-1a hash of everything before it.
+// The file is written to PATH.tmp and renamed, so a crash never leaves a torn checkpoint.
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "sim_core/version.hpp"
+#include "sim_core/world.hpp"
+
+namespace wetbase::sim {
+
+namespace {
+
+constexpr char kMagic[16] = "WETBASE-CKPT";
+constexpr std::uint32_t kFormatVersion = 1;
+
+class Writer {
+ public:
+  void bytes(const void* p, std::size_t n) {
+    const auto* c = static_cast<const char*>(p);
+    buffer_.insert(buffer_.end(), c, c + n);
+  }
+  template <class T>
+  void pod(const T& v) {
+    bytes(&v, sizeof v);
+  }
+  template <class T>
+  void vec(const std::vector<T>& v) {
+    pod<std::uint64_t>(v.size());
+    bytes(v.data(), v.size() * sizeof(T));
+  }
+  void str(const std::string& s) {
+    pod<std::uint64_t>(s.size());
+    bytes(s.data(), s.size());
+  }
+  const std::vector<char>& buffer() const { return buffer_; }
+
+ private:
+  std::vector<char> buffer_;
+};
+
+class Reader {
+ public:
+  Reader(std::vector<char> data, std::string path)
+      : data_(std::move(data)), path_(std::move(path)) {}
+  void bytes(void* p, std::size_t n) {
+    if (n > data_.size() - offset_)
+      fail("truncated file");
+    std::memcpy(p, data_.data() + offset_, n);
+    offset_ += n;
+  }
+  template <class T>
+  T pod() {
+    T v;
+    bytes(&v, sizeof v);
+    return v;
+  }
+  template <class T>
+  void vec(std::vector<T>& v, std::size_t expected = SIZE_MAX) {
+    const auto n = pod<std::uint64_t>();
+    if (expected != SIZE_MAX && n != expected)
+      fail("array size mismatch");
+    if (n > (data_.size() - offset_) / sizeof(T))
+      fail("truncated file");
+    v.resize(n);
+    bytes(v.data(), n * sizeof(T));
+  }
+  std::string str() {
+    const auto n = pod<std::uint64_t>();
+    if (n > data_.size() - offset_)
+      fail("truncated file");
+    std::string s(n, '\0');
+    bytes(s.data(), n);
+    return s;
+  }
+  std::size_t offset() const { return offset_; }
+  [[noreturn]] void fail(const std::string& why) const {
+    throw std::runtime_error("checkpoint " + path_ + ": " + why);
+  }
+
+ private:
+  std::vector<char> data_;
+  std::size_t offset_ = 0;
+  std::string path_;
+};
+
+std::uint64_t fnv1a(const char* p, std::size_t n) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::size_t k = 0; k < n; ++k) {
+    h ^= static_cast<unsigned char>(p[k]);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+}  // namespace
+
+void World::save_checkpoint(const std::string& path) const {
+  const State& s = state_;
+  Writer w;
+  w.bytes(kMagic, sizeof kMagic);
+  w.pod(kFormatVersion);
+  w.str(kVersion);
+  w.pod<std::uint64_t>(particle_count());
+  w.pod<std::uint64_t>(s.bodies.size());
+  w.pod(s.time_s);
+  w.pod(s.step);
+  std::ostringstream rng;
+  rng << s.rng;
+  w.str(rng.str());
+  w.vec(s.position_m);
+  w.vec(s.velocity_m_per_s);
+  w.vec(s.angular_velocity_rad_per_s);
+  w.vec(s.force_N);
+  w.vec(s.torque_N_m);
+  w.vec(s.floor_tangential_overlap_m);
+  w.vec(s.cylinder_tangential_overlap_m);
+  for (const auto& h : s.body_tangential_overlap_m)
+    w.vec(h);
+  w.vec(model_.radius_m);
+  w.vec(model_.material);
+  for (const BodyState& b : s.bodies) {
+    w.pod(b.z_m);
+    w.pod(b.velocity_z_m_per_s);
+    w.pod(b.contact_force_z_N);
+    w.pod(b.load_N);
+    w.pod<std::uint8_t>(b.held ? 1 : 0);
+  }
+  const NeighborList& nl = s.neighbors;
+  w.vec(nl.first);
+  w.vec(nl.second);
+  w.vec(nl.tangential_overlap_m);
+  w.vec(nl.incidence_offset);
+  w.vec(nl.incidence);
+  w.vec(nl.position_at_build_m);
+  w.pod(nl.listed_gap_m);
+  w.pod(nl.build_count);
+  const std::uint64_t trailer = fnv1a(w.buffer().data(), w.buffer().size());
+  w.pod(trailer);
+
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out.write(w.buffer().data(), static_cast<std::streamsize>(w.buffer().size()));
+    out.flush();
+    if (!out)
+      throw std::runtime_error("checkpoint " + path + ": cannot write " + tmp);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    throw std::runtime_error("checkpoint " + path + ": cannot rename " + tmp);
+  }
+}
+
+void World::load_checkpoint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw std::runtime_error("checkpoint " + path + ": cannot open");
+  std::vector<char> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (data.size() < sizeof kMagic + sizeof(std::uint64_t)) {
+    throw std::runtime_error("checkpoint " + path + ": too short");
+  }
+  std::uint64_t stored;
+  std::memcpy(&stored, data.data() + data.size() - sizeof stored, sizeof stored);
+  if (fnv1a(data.data(), data.size() - sizeof stored) != stored) {
+    throw std::runtime_error("checkpoint " + path + ": checksum mismatch (corrupt file)");
+  }
+  Reader r(std::move(data), path);
+  char magic[16];
+  r.bytes(magic, sizeof magic);
+  if (std::memcmp(magic, kMagic, sizeof magic) != 0)
+    r.fail("not a wetbase checkpoint");
+  const auto version = r.pod<std::uint32_t>();
+  if (version != kFormatVersion) {
+    r.fail("format version " + std::to_string(version) + ", this build reads " +
+           std::to_string(kFormatVersion));
+  }
+  r.str();  // engine version, informational
+  const auto n = r.pod<std::uint64_t>();
+  const auto bodies = r.pod<std::uint64_t>();
+  if (n != particle_count()) {
+    r.fail("holds " + std::to_string(n) + " particles, the scene " +
+           std::to_string(particle_count()));
+  }
+  if (bodies != state_.bodies.size()) {
+    r.fail("holds " + std::to_string(bodies) + " bodies, the scene " +
+           std::to_string(state_.bodies.size()));
+  }
+  State s = state_;
+  s.time_s = r.pod<double>();
+  s.step = r.pod<std::uint64_t>();
+  std::istringstream rng(r.str());
+  rng >> s.rng;
+  r.vec(s.position_m, n);
+  r.vec(s.velocity_m_per_s, n);
+  r.vec(s.angular_velocity_rad_per_s, n);
+  r.vec(s.force_N, n);
+  r.vec(s.torque_N_m, n);
+  r.vec(s.floor_tangential_overlap_m, n);
+  r.vec(s.cylinder_tangential_overlap_m, n);
+  for (auto& h : s.body_tangential_overlap_m)
+    r.vec(h, n);
+  std::vector<double> radius;
+  std::vector<std::uint32_t> material;
+  r.vec(radius, n);
+  r.vec(material, n);
+  if (radius != model_.radius_m || material != model_.material) {
+    r.fail("particle radii or materials differ from the scene's");
+  }
+  for (BodyState& b : s.bodies) {
+    b.z_m = r.pod<double>();
+    b.velocity_z_m_per_s = r.pod<double>();
+    b.contact_force_z_N = r.pod<double>();
+    b.load_N = r.pod<double>();
+    b.held = r.pod<std::uint8_t>() != 0;
+  }
+  NeighborList& nl = s.neighbors;
+  r.vec(nl.first);
+  r.vec(nl.second);
+  r.vec(nl.tangential_overlap_m, nl.first.size());
+  if (nl.second.size() != nl.first.size())
+    r.fail("neighbour list arrays differ in length");
+  r.vec(nl.incidence_offset, n + 1);
+  r.vec(nl.incidence, 2 * nl.first.size());
+  r.vec(nl.position_at_build_m, n);
+  nl.listed_gap_m = r.pod<double>();
+  nl.build_count = r.pod<std::uint64_t>();
+  for (std::size_t k = 0; k < nl.first.size(); ++k) {
+    if (nl.first[k] >= n || nl.second[k] >= n)
+      r.fail("neighbour index out of range");
+  }
+  for (std::size_t p = 0; p < n; ++p) {
+    if (nl.incidence_offset[p] > nl.incidence_offset[p + 1] ||
+        nl.incidence_offset[p + 1] > nl.incidence.size()) {
+      r.fail("incidence offsets out of range");
+    }
+  }
+  for (std::uint32_t e : nl.incidence) {
+    if ((e & ~NeighborList::kSecondFlag) >= nl.first.size())
+      r.fail("incidence out of range");
+  }
+  const std::size_t pairs = nl.first.size();
+  nl.force_on_second_N.assign(pairs, Vec3{});
+  nl.torque_on_first_N_m.assign(pairs, Vec3{});
+  nl.torque_on_second_N_m.assign(pairs, Vec3{});
+  state_ = std::move(s);
+  // A list built for another interaction range (different moisture law or skin) is rebuilt;
+  // the history of the pairs it keeps is carried over as at any rebuild.
+  rebuild_pending_ = state_.neighbors.listed_gap_m != model_.moisture_range_m + model_.skin_m;
+  if (rebuild_pending_)
+    rebuild_neighbors();
+}
+
+}  // namespace wetbase::sim

@@ -1,0 +1,161 @@
+#include "sim_core/generate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace wetbase::sim {
+
+std::vector<SizeClass> class5_mixture() {
+  return {{0.15, 0.011, 0.1, 0}, {0.46, 0.0065, 0.1, 0}, {0.39, 0.0035, 0.1, 0}};
+}
+
+std::vector<SizeClass> mono10_mixture() {
+  return {{1.0, 0.005, 0.1, 0}};
+}
+
+namespace {
+
+// Uniform random number in [0, 1) from the engine, by hand so that the sequence does not depend
+// on the standard library's distribution implementation.
+double uniform01(std::mt19937_64& rng) {
+  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
+}
+
+}  // namespace
+
+GeneratedParticles generate_in_cylinder(const GenerateDef& def, std::mt19937_64& rng) {
+  if (def.classes.empty() || def.classes.size() > 5) {
+    throw std::invalid_argument("classes: must list 1 to 5 size classes");
+  }
+  if (def.count == 0)
+    throw std::invalid_argument("count: must be > 0");
+  if (!(def.cylinder_radius_m > 0))
+    throw std::invalid_argument("cylinder_radius_m: must be > 0");
+  if (!(def.solid_fraction > 0 && def.solid_fraction <= 0.5)) {
+    throw std::invalid_argument("solid_fraction: must be in (0, 0.5] for a loose start");
+  }
+  double total_fraction = 0.0;
+  double max_radius = 0.0;
+  for (std::size_t c = 0; c < def.classes.size(); ++c) {
+    const SizeClass& k = def.classes[c];
+    const std::string f = "classes[" + std::to_string(c) + "].";
+    if (!(k.volume_fraction > 0))
+      throw std::invalid_argument(f + "volume_fraction: must be > 0");
+    if (!(k.mean_radius_m > 0))
+      throw std::invalid_argument(f + "mean_radius_m: must be > 0");
+    if (!(k.relative_spread >= 0 && k.relative_spread < 1)) {
+      throw std::invalid_argument(f + "relative_spread: must be in [0, 1)");
+    }
+    total_fraction += k.volume_fraction;
+    max_radius = std::max(max_radius, k.mean_radius_m * (1 + k.relative_spread));
+  }
+  if (2 * max_radius >= def.cylinder_radius_m * 2) {
+    throw std::invalid_argument("cylinder_radius_m: must exceed the largest particle diameter");
+  }
+
+  // Number shares from volume shares: n_k ~ phi_k / <r^3>_k, with <r^3> = r^3 (1 + s^2) for a
+  // radius uniform in r (1 +/- s). Counts by largest remainder so they add up exactly.
+  std::vector<double> weight(def.classes.size());
+  double weight_sum = 0.0;
+  for (std::size_t c = 0; c < def.classes.size(); ++c) {
+    const SizeClass& k = def.classes[c];
+    const double r3 = std::pow(k.mean_radius_m, 3) * (1 + k.relative_spread * k.relative_spread);
+    weight[c] = k.volume_fraction / total_fraction / r3;
+    weight_sum += weight[c];
+  }
+  GeneratedParticles out;
+  out.count_per_class.assign(def.classes.size(), 0);
+  std::vector<std::pair<double, std::size_t>> remainder;
+  std::uint32_t assigned = 0;
+  for (std::size_t c = 0; c < def.classes.size(); ++c) {
+    const double exact = def.count * weight[c] / weight_sum;
+    out.count_per_class[c] = static_cast<std::uint32_t>(std::floor(exact));
+    assigned += out.count_per_class[c];
+    remainder.push_back({exact - std::floor(exact), c});
+  }
+  std::sort(remainder.begin(), remainder.end(), [](const auto& a, const auto& b) {
+    return a.first > b.first || (a.first == b.first && a.second < b.second);
+  });
+  for (std::size_t k = 0; assigned < def.count; ++k, ++assigned) {
+    ++out.count_per_class[remainder[k % remainder.size()].second];
+  }
+
+  std::vector<ParticleDef> particles;
+  particles.reserve(def.count);
+  double solid_volume = 0.0;
+  for (std::size_t c = 0; c < def.classes.size(); ++c) {
+    const SizeClass& k = def.classes[c];
+    for (std::uint32_t p = 0; p < out.count_per_class[c]; ++p) {
+      ParticleDef d;
+      d.radius_m = k.mean_radius_m * (1 + k.relative_spread * (2 * uniform01(rng) - 1));
+      d.material = k.material;
+      solid_volume += 4.0 / 3.0 * std::numbers::pi * std::pow(d.radius_m, 3);
+      particles.push_back(d);
+    }
+  }
+  // Largest first: random sequential addition jams much later that way.
+  std::stable_sort(
+      particles.begin(), particles.end(),
+      [](const ParticleDef& a, const ParticleDef& b) { return a.radius_m > b.radius_m; });
+
+  const double area = std::numbers::pi * def.cylinder_radius_m * def.cylinder_radius_m;
+  double height = std::max(solid_volume / (def.solid_fraction * area), 2.2 * max_radius);
+
+  // Hash grid of placed particles, cell = largest diameter incl. clearance.
+  const double cell = 2.0 * max_radius * (1.0 + def.clearance_fraction);
+  const auto key = [](long long x, long long y, long long z) {
+    return (x * 73856093LL) ^ (y * 19349663LL) ^ (z * 83492791LL);
+  };
+  std::unordered_map<long long, std::vector<std::uint32_t>> grid;
+  const auto cell_of = [&](double v) { return static_cast<long long>(std::floor(v / cell)); };
+
+  for (std::uint32_t idx = 0; idx < particles.size(); ++idx) {
+    ParticleDef& p = particles[idx];
+    const double r = p.radius_m;
+    const double reach_xy = def.cylinder_radius_m - r * (1 + def.clearance_fraction);
+    bool placed = false;
+    for (int attempt = 0; !placed; ++attempt) {
+      if (attempt > 0 && attempt % 200 == 0)
+        height *= 1.02;  // crowded: let the column grow
+      // Uniform point in the disc of radius reach_xy.
+      const double rho = reach_xy * std::sqrt(uniform01(rng));
+      const double phi = 2.0 * std::numbers::pi * uniform01(rng);
+      const Vec3 c{def.center_x_m + rho * std::cos(phi), def.center_y_m + rho * std::sin(phi),
+                   def.z_bottom_m + r * (1 + def.clearance_fraction) +
+                       uniform01(rng) * std::max(0.0, height - 2 * r)};
+      const long long cx = cell_of(c.x), cy = cell_of(c.y), cz = cell_of(c.z);
+      bool free = true;
+      for (long long z = cz - 1; z <= cz + 1 && free; ++z) {
+        for (long long y = cy - 1; y <= cy + 1 && free; ++y) {
+          for (long long x = cx - 1; x <= cx + 1 && free; ++x) {
+            const auto it = grid.find(key(x, y, z));
+            if (it == grid.end())
+              continue;
+            for (std::uint32_t other : it->second) {
+              const ParticleDef& q = particles[other];
+              const double gap =
+                  (r + q.radius_m) + def.clearance_fraction * std::min(r, q.radius_m);
+              if (norm_sq(q.position_m - c) < gap * gap) {
+                free = false;
+                break;
+              }
+            }
+          }
+        }
+      }
+      if (free) {
+        p.position_m = c;
+        grid[key(cx, cy, cz)].push_back(idx);
+        out.column_top_m = std::max(out.column_top_m, c.z + r);
+        placed = true;
+      }
+    }
+  }
+  out.particles = std::move(particles);
+  return out;
+}
+
+}  // namespace wetbase::sim

@@ -1,0 +1,55 @@
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "sim_core/world.hpp"
+
+namespace wetbase::sim {
+
+// Volume of the part of a sphere (centre height z, radius r) below the plane at height h:
+// whole, none, or the spherical cap of height t = h - (z - r): pi t^2 (3 r - t) / 3.
+inline double sphere_volume_below(double z, double r, double h) {
+  if (z + r <= h)
+    return 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  if (z - r >= h)
+    return 0.0;
+  const double t = h - (z - r);
+  return std::numbers::pi * t * t * (3.0 * r - t) / 3.0;
+}
+
+// Solid fraction of the container between the floor and height h above it: particle volume
+// below h (cut spheres by their cap volume) over the cylinder volume below h.
+inline double solid_fraction_below(const World& w, double h_above_floor_m) {
+  const ContainerDef& c = w.model().scene.container;
+  const double h = c.floor_z_m + h_above_floor_m;
+  double volume = 0.0;
+  for (std::size_t i = 0; i < w.particle_count(); ++i) {
+    volume += sphere_volume_below(w.state().position_m[i].z, w.model().radius_m[i], h);
+  }
+  return volume / (std::numbers::pi * c.cylinder_radius_m * c.cylinder_radius_m * h_above_floor_m);
+}
+
+// Fill height: mean top (z + r) of the highest 5 % of particles, above the floor.
+inline double fill_height_m(const World& w) {
+  std::vector<double> tops(w.particle_count());
+  for (std::size_t i = 0; i < tops.size(); ++i) {
+    tops[i] = w.state().position_m[i].z + w.model().radius_m[i];
+  }
+  const std::size_t k = std::max<std::size_t>(1, tops.size() / 20);
+  std::partial_sort(tops.begin(), tops.begin() + static_cast<std::ptrdiff_t>(k), tops.end(),
+                    std::greater<>());
+  double sum = 0.0;
+  for (std::size_t i = 0; i < k; ++i)
+    sum += tops[i];
+  return sum / static_cast<double>(k) - w.model().scene.container.floor_z_m;
+}
+
+// Mean number of particle-particle contacts per particle (coordination number, 2 C / N).
+inline double coordination_number(const World& w) {
+  return 2.0 * static_cast<double>(w.contact_count()) / static_cast<double>(w.particle_count());
+}
+
+}  // namespace wetbase::sim

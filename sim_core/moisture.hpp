@@ -1,0 +1,64 @@
+#pragma once
+
+#include <cmath>
+#include <numbers>
+#include <variant>
+
+namespace wetbase::sim {
+
+// Moisture force laws (attractive, along the contact normal, F_m >= 0). Each law is a small
+// value type with the same three members, so that the pair loop is instantiated once per law
+// and a dry scene runs a kernel with no moisture code in it (kActive == false folds away).
+//   force_N(overlap, r1, r2)   moisture force for overlap delta_n (> 0 touching, < 0 gap)
+//   max_range_m(max_radius)    largest gap at which any pair of the scene still attracts
+// Liquid bridges (Model I, chapter 5) will be a further member of MoistureLaw.
+
+// Dry: no moisture force, no extra neighbour range.
+struct NoMoisture {
+  static constexpr bool kActive = false;
+  static constexpr double force_N(double, double, double) { return 0.0; }
+  static constexpr double max_range_m(double) { return 0.0; }
+};
+
+// PFC macro form of the exponential law (memo eq 10): one global F_max, R_m and S_cr.
+//   F_m = F_max                         delta_n > 0
+//       = F_max exp(delta_n / (2 R_m))  -2 S_cr <= delta_n <= 0
+//       = 0                             delta_n < -2 S_cr
+struct ExponentialMoisture {
+  static constexpr bool kActive = true;
+  double max_force_N = 0.0;                 // F_max (unit: N)
+  double bulk_radius_m = 0.0;               // R_m (unit: m)
+  double critical_half_separation_m = 0.0;  // S_cr (unit: m)
+
+  double force_N(double overlap_m, double, double) const {
+    if (overlap_m > 0.0)
+      return max_force_N;
+    if (overlap_m < -2.0 * critical_half_separation_m)
+      return 0.0;
+    return max_force_N * std::exp(overlap_m / (2.0 * bulk_radius_m));
+  }
+  double max_range_m(double) const { return 2.0 * critical_half_separation_m; }
+};
+
+// Suction form of Models II and III (report eqs 19-20): per pair R0 = (r1 + r2) / 2,
+// F_max = tau pi R0^2, R_m = R0, and the bridge breaks at 2 s >= R0, i.e. S_cr = R0 / 2,
+// so F_m = F_max exp(-s / R0) with half-separation s = -delta_n / 2.
+struct SuctionMoisture {
+  static constexpr bool kActive = true;
+  double suction_Pa = 0.0;  // tau_DEM,eq (unit: Pa)
+
+  double force_N(double overlap_m, double radius_a_m, double radius_b_m) const {
+    const double r0 = 0.5 * (radius_a_m + radius_b_m);
+    const double max_force = suction_Pa * std::numbers::pi * r0 * r0;
+    if (overlap_m > 0.0)
+      return max_force;
+    if (-overlap_m >= r0)
+      return 0.0;  // 2 s >= R0: bridge ruptured
+    return max_force * std::exp(overlap_m / (2.0 * r0));
+  }
+  double max_range_m(double max_radius_m) const { return max_radius_m; }
+};
+
+using MoistureLaw = std::variant<NoMoisture, ExponentialMoisture, SuctionMoisture>;
+
+}  // namespace wetbase::sim

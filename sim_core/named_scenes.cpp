@@ -1,0 +1,121 @@
+#include "sim_core/named_scenes.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "sim_core/settle.hpp"
+#include "sim_core/version.hpp"
+
+namespace wetbase::sim {
+
+SceneDef loose_cylinder_scene(const std::vector<SizeClass>& mixture, std::uint32_t count,
+                              double cylinder_radius_m, std::uint64_t seed, double solid_fraction) {
+  SceneDef scene;
+  scene.seed = seed;
+  scene.container.cylinder_radius_m = cylinder_radius_m;
+  GenerateDef gen;
+  gen.classes = mixture;
+  gen.count = count;
+  gen.cylinder_radius_m = cylinder_radius_m;
+  gen.solid_fraction = solid_fraction;
+  std::mt19937_64 rng(seed);
+  scene.particles = generate_in_cylinder(gen, rng).particles;
+  return scene;
+}
+
+SceneDef dense_bed_scene(std::uint32_t count, int threads) {
+  SceneDef scene = loose_cylinder_scene(class5_mixture(), count, 0.13, 2026);
+  scene.time_step_s = 1e-6;
+  scene.threads = threads;
+  return scene;
+}
+
+std::string default_cache_dir() {
+  if (const char* d = std::getenv("WETBASE_CACHE_DIR"); d && *d)
+    return d;
+  if (const char* d = std::getenv("XDG_CACHE_HOME"); d && *d)
+    return std::string(d) + "/wetbase";
+  if (const char* d = std::getenv("HOME"); d && *d)
+    return std::string(d) + "/.cache/wetbase";
+  return ".wetbase-cache";
+}
+
+namespace {
+
+std::uint64_t scene_key(const World& w) {
+  // Everything that made the bed: particles as generated, container, settling protocol and
+  // engine version. Positions at t = 0 and radii capture mixture, count and seed.
+  std::uint64_t h = 1469598103934665603ull;
+  const auto mix = [&](const void* p, std::size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (std::size_t k = 0; k < n; ++k) {
+      h ^= c[k];
+      h *= 1099511628211ull;
+    }
+  };
+  for (const ParticleDef& p : w.model().scene.particles) {
+    mix(&p.position_m, sizeof p.position_m);
+    mix(&p.radius_m, sizeof p.radius_m);
+  }
+  mix(&w.model().scene.container.cylinder_radius_m, sizeof(double));
+  const std::string tag = std::string("dense-bed-protocol-1 ") + kVersion;
+  mix(tag.data(), tag.size());
+  return h;
+}
+
+}  // namespace
+
+SettledBed settle_dense_bed(World& world, const std::string& cache_dir,
+                            void (*progress)(const char*), double fall_cap_s, double relax_cap_s) {
+  SettledBed out;
+  char name[96];
+  std::snprintf(name, sizeof name, "/dense-bed-%016llx-cap%g-%g.ckpt",
+                static_cast<unsigned long long>(scene_key(world)), fall_cap_s, relax_cap_s);
+  out.checkpoint_path = cache_dir + name;
+  if (std::filesystem::exists(out.checkpoint_path)) {
+    world.load_checkpoint(out.checkpoint_path);
+    out.from_cache = true;
+    return out;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  // Accelerated fall: stronger gravity and damping; only the final packing matters.
+  SceneDef fast = world.model().scene;
+  fast.gravity_m_per_s2 = {0.0, 0.0, -3.0 * 9.81};
+  fast.damping_alpha = 0.3;
+  World falling(fast);
+  const auto run_phase = [&](World& w, double cap_s, const char* label) {
+    SettleMonitor monitor;
+    const double end = w.time_s() + cap_s;
+    double next_report = w.time_s();
+    while (w.time_s() < end && !monitor.sample(w)) {
+      w.step();
+      if (progress && w.time_s() >= next_report) {
+        char line[160];
+        std::snprintf(line, sizeof line, "%s: t = %.3f s, mean speed %.4f m/s", label, w.time_s(),
+                      monitor.mean_speed_m_per_s());
+        progress(line);
+        next_report += 0.02;
+      }
+    }
+  };
+  run_phase(falling, fall_cap_s, "settling (3 g)");
+  // Relax at the real gravity and damping, from the fallen packing at rest.
+  const std::string tmp = out.checkpoint_path + ".fall";
+  std::filesystem::create_directories(cache_dir);
+  falling.save_checkpoint(tmp);
+  world.load_checkpoint(tmp);
+  std::filesystem::remove(tmp);
+  run_phase(world, relax_cap_s, "relaxing (1 g)");
+  out.settle_simulated_s = world.time_s();
+  // The benchmark starts from a clean clock.
+  world.mutable_state().time_s = 0.0;
+  world.mutable_state().step = 0;
+  world.save_checkpoint(out.checkpoint_path);
+  out.settle_wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace wetbase::sim

@@ -1,0 +1,41 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "sim_core/generate.hpp"
+#include "sim_core/scene.hpp"
+#include "sim_core/world.hpp"
+
+namespace wetbase::sim {
+
+// Named scenes shared by the tests, the demo and `wetbase bench`.
+
+// Loose class5 (or other) particles in the report's 260 mm LWD cylinder, ready to drop.
+SceneDef loose_cylinder_scene(const std::vector<SizeClass>& mixture, std::uint32_t count,
+                              double cylinder_radius_m, std::uint64_t seed,
+                              double solid_fraction = 0.3);
+
+// The dense-bed benchmark: the report's LWD packing, 14,662 class5 granite spheres settled in
+// the 260 mm cylinder, Hertz-Mindlin with history, alpha 0.07, friction 0.4 / 0.3, dt 1 us.
+inline constexpr std::uint32_t kDenseBedParticles = 14662;
+SceneDef dense_bed_scene(std::uint32_t count = kDenseBedParticles, int threads = 1);
+
+// Settles the dense bed once (accelerated protocol: 3 g and alpha 0.3 while falling, then the
+// real gravity and alpha until the report's criterion holds) and caches it as a checkpoint in
+// cache_dir, keyed by everything that made it. Returns the world at the settled state.
+struct SettledBed {
+  std::string checkpoint_path;
+  bool from_cache = false;
+  double settle_wall_s = 0.0;
+  double settle_simulated_s = 0.0;
+};
+// fall_cap_s and relax_cap_s cap the simulated time of the two phases.
+SettledBed settle_dense_bed(World& world, const std::string& cache_dir,
+                            void (*progress)(const char*) = nullptr, double fall_cap_s = 0.6,
+                            double relax_cap_s = 0.3);
+
+// Cache directory: $WETBASE_CACHE_DIR, else $XDG_CACHE_HOME/wetbase, else ~/.cache/wetbase.
+std::string default_cache_dir();
+
+}  // namespace wetbase::sim

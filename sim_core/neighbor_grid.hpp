@@ -1,0 +1,50 @@
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "sim_core/vec3.hpp"
+
+namespace wetbase::sim {
+
+// Verlet list of particle pairs (i < j), sorted by (i, j), with the per-pair contact history and
+// the per-step pair forces. Built from a cell grid; a pair is listed while its surface gap is
+// below range + skin, and the list is rebuilt once any particle has moved half the skin.
+//
+// Forces are accumulated without atomics and independently of the thread count: the pair pass
+// writes each pair's force into its own slot, and the particle pass sums, for each particle,
+// the slots of its pairs in ascending pair order (the CSR `incidence` arrays). Hence the same
+// scene gives bit-identical results on any number of threads.
+struct NeighborList {
+  // Pair arrays, one entry per listed pair (shape: pair count).
+  std::vector<std::uint32_t> first;
+  std::vector<std::uint32_t> second;
+  std::vector<Vec3> tangential_overlap_m;  // contact history; survives rebuilds for kept pairs
+  // Written by the pair pass each step (shape: pair count).
+  std::vector<Vec3> force_on_second_N;
+  std::vector<Vec3> torque_on_first_N_m;
+  std::vector<Vec3> torque_on_second_N_m;
+
+  // For particle p: pair entries incidence[incidence_offset[p] .. incidence_offset[p + 1]),
+  // each a pair index with kSecondFlag set when p is the pair's second particle.
+  static constexpr std::uint32_t kSecondFlag = 0x80000000u;
+  std::vector<std::uint32_t> incidence_offset;
+  std::vector<std::uint32_t> incidence;
+
+  std::vector<Vec3> position_at_build_m;  // shape: particle count
+  double listed_gap_m = 0.0;              // range + skin used for the last build
+  std::uint64_t build_count = 0;
+
+  std::size_t size() const { return first.size(); }
+};
+
+// Rebuilds `list` for the given particles, listing pairs whose surface gap is below
+// `listed_gap_m`, and carries the tangential history of every pair that stays listed.
+void build_neighbor_list(const std::vector<Vec3>& position_m, const std::vector<double>& radius_m,
+                         double listed_gap_m, NeighborList& list);
+
+// True once some particle has moved more than half_skin_m since the last build.
+bool needs_rebuild(const std::vector<Vec3>& position_m, const NeighborList& list,
+                   double half_skin_m, int threads);
+
+}  // namespace wetbase::sim

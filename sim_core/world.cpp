@@ -1,0 +1,623 @@
+#include "sim_core/world.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <numbers>
+#include <sstream>
+
+#include "sim_core/contact_hertz_mindlin.hpp"
+#include "sim_core/rigid_bodies.hpp"
+#include "sim_core/walls.hpp"
+
+namespace wetbase::sim {
+
+namespace {
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+void require(bool ok, const std::string& field, const std::string& what, double got) {
+  if (!ok)
+    throw SceneError(field, "must be " + what + " (got " + fmt(got) + ")");
+}
+
+void require_finite(const Vec3& v, const std::string& field) {
+  if (!is_finite(v))
+    throw SceneError(field, "must be finite (got a NaN or infinite component)");
+}
+
+}  // namespace
+
+void validate_scene(const SceneDef& s) {
+  if (s.materials.empty())
+    throw SceneError("materials", "must list at least one material");
+  for (std::size_t m = 0; m < s.materials.size(); ++m) {
+    const Material& mat = s.materials[m];
+    const std::string f = "materials[" + std::to_string(m) + "].";
+    require(std::isfinite(mat.youngs_modulus_Pa) && mat.youngs_modulus_Pa > 0,
+            f + "youngs_modulus_Pa", "> 0 and finite", mat.youngs_modulus_Pa);
+    require(mat.poisson_ratio >= 0.0 && mat.poisson_ratio < 0.5, f + "poisson_ratio", "in [0, 0.5)",
+            mat.poisson_ratio);
+    require(std::isfinite(mat.density_kg_per_m3) && mat.density_kg_per_m3 > 0,
+            f + "density_kg_per_m3", "> 0 and finite", mat.density_kg_per_m3);
+  }
+  const double n_mat = static_cast<double>(s.materials.size());
+  const std::string mat_range = "an index below the material count " + fmt(n_mat);
+  if (s.particles.empty())
+    throw SceneError("particles", "must hold at least one particle");
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    const ParticleDef& p = s.particles[i];
+    const std::string f = "particles[" + std::to_string(i) + "].";
+    require(std::isfinite(p.radius_m) && p.radius_m > 0, f + "radius_m", "> 0 and finite",
+            p.radius_m);
+    require(p.material < s.materials.size(), f + "material", mat_range, p.material);
+    require_finite(p.position_m, f + "position_m");
+    require_finite(p.velocity_m_per_s, f + "velocity_m_per_s");
+    require_finite(p.angular_velocity_rad_per_s, f + "angular_velocity_rad_per_s");
+  }
+  const ContainerDef& c = s.container;
+  require(c.material < s.materials.size(), "container.material", mat_range, c.material);
+  require(std::isfinite(c.floor_z_m), "container.floor_z_m", "finite", c.floor_z_m);
+  require(std::isfinite(c.center_x_m), "container.center_x_m", "finite", c.center_x_m);
+  require(std::isfinite(c.center_y_m), "container.center_y_m", "finite", c.center_y_m);
+  if (c.has_cylinder) {
+    require(std::isfinite(c.cylinder_radius_m) && c.cylinder_radius_m > 0,
+            "container.cylinder_radius_m", "> 0 and finite", c.cylinder_radius_m);
+  }
+  for (std::size_t b = 0; b < s.bodies.size(); ++b) {
+    const BodyDef& body = s.bodies[b];
+    const std::string f = "bodies[" + std::to_string(b) + "].";
+    require(std::isfinite(body.mass_kg) && body.mass_kg > 0, f + "mass_kg", "> 0 and finite",
+            body.mass_kg);
+    require(body.material < s.materials.size(), f + "material", mat_range, body.material);
+    require(std::isfinite(body.reference_z_m), f + "reference_z_m", "finite", body.reference_z_m);
+    require(std::isfinite(body.velocity_z_m_per_s), f + "velocity_z_m_per_s", "finite",
+            body.velocity_z_m_per_s);
+    require(std::isfinite(body.center_x_m), f + "center_x_m", "finite", body.center_x_m);
+    require(std::isfinite(body.center_y_m), f + "center_y_m", "finite", body.center_y_m);
+    if (body.shape == BodyShape::kDisc) {
+      require(std::isfinite(body.outer_radius_m) && body.outer_radius_m > 0, f + "outer_radius_m",
+              "> 0 and finite", body.outer_radius_m);
+      require(body.inner_radius_m >= 0 && body.inner_radius_m < body.outer_radius_m,
+              f + "inner_radius_m", "in [0, outer_radius_m)", body.inner_radius_m);
+      require(std::isfinite(body.thickness_m) && body.thickness_m > 0, f + "thickness_m",
+              "> 0 and finite", body.thickness_m);
+    } else {
+      require(std::isfinite(body.rod_radius_m) && body.rod_radius_m > 0, f + "rod_radius_m",
+              "> 0 and finite", body.rod_radius_m);
+      require(std::isfinite(body.rod_length_m) && body.rod_length_m > 0, f + "rod_length_m",
+              "> 0 and finite", body.rod_length_m);
+      require(body.cone_apex_angle_deg > 0 && body.cone_apex_angle_deg < 180,
+              f + "cone_apex_angle_deg", "in (0, 180)", body.cone_apex_angle_deg);
+      require(body.tip_radius_m > 0 && body.tip_radius_m < body.rod_radius_m, f + "tip_radius_m",
+              "in (0, rod_radius_m)", body.tip_radius_m);
+    }
+    double previous = -kInfinite;
+    for (std::size_t k = 0; k < body.load.size(); ++k) {
+      const std::string lf = f + "load[" + std::to_string(k) + "].";
+      require(std::isfinite(body.load[k].time_s) && body.load[k].time_s >= previous, lf + "time_s",
+              "finite and not before the previous point", body.load[k].time_s);
+      require(std::isfinite(body.load[k].downward_force_N), lf + "downward_force_N", "finite",
+              body.load[k].downward_force_N);
+      previous = body.load[k].time_s;
+    }
+  }
+  if (const auto* e = std::get_if<ExponentialMoisture>(&s.moisture)) {
+    require(std::isfinite(e->max_force_N) && e->max_force_N >= 0, "moisture.max_force_N",
+            ">= 0 and finite", e->max_force_N);
+    require(std::isfinite(e->bulk_radius_m) && e->bulk_radius_m > 0, "moisture.bulk_radius_m",
+            "> 0 and finite", e->bulk_radius_m);
+    require(std::isfinite(e->critical_half_separation_m) && e->critical_half_separation_m >= 0,
+            "moisture.critical_half_separation_m", ">= 0 and finite",
+            e->critical_half_separation_m);
+  } else if (const auto* su = std::get_if<SuctionMoisture>(&s.moisture)) {
+    require(std::isfinite(su->suction_Pa) && su->suction_Pa >= 0, "moisture.suction_Pa",
+            ">= 0 and finite", su->suction_Pa);
+  }
+  require_finite(s.gravity_m_per_s2, "gravity_m_per_s2");
+  require(std::isfinite(s.particle_friction) && s.particle_friction >= 0, "particle_friction",
+          ">= 0 and finite", s.particle_friction);
+  require(std::isfinite(s.wall_friction) && s.wall_friction >= 0, "wall_friction",
+          ">= 0 and finite", s.wall_friction);
+  require(s.damping_alpha >= 0 && s.damping_alpha <= 2, "damping_alpha", "in [0, 2]",
+          s.damping_alpha);
+  require(std::isfinite(s.time_step_s) && s.time_step_s >= 0, "time_step_s", ">= 0 (0 = automatic)",
+          s.time_step_s);
+  require(s.time_step_safety > 0 && s.time_step_safety <= 4, "time_step_safety", "in (0, 4]",
+          s.time_step_safety);
+  require(s.design_impact_speed_m_per_s > 0 && s.design_impact_speed_m_per_s <= 1000,
+          "design_impact_speed_m_per_s", "in (0, 1000]", s.design_impact_speed_m_per_s);
+  require(s.skin_fraction_of_min_radius > 0 && s.skin_fraction_of_min_radius <= 2,
+          "skin_fraction_of_min_radius", "in (0, 2]", s.skin_fraction_of_min_radius);
+  require(s.threads >= 1 && s.threads <= 256, "threads", "in [1, 256]", s.threads);
+  require(s.health.check_interval_steps >= 1, "health.check_interval_steps", ">= 1",
+          s.health.check_interval_steps);
+  require(s.health.max_overlap_fraction > 0 && s.health.max_overlap_fraction <= 1,
+          "health.max_overlap_fraction", "in (0, 1]", s.health.max_overlap_fraction);
+  require(s.health.max_speed_m_per_s > 0, "health.max_speed_m_per_s", "> 0",
+          s.health.max_speed_m_per_s);
+}
+
+World::World(const SceneDef& scene) {
+  validate_scene(scene);
+  Model& m = model_;
+  m.scene = scene;
+  const std::size_t n = scene.particles.size();
+  m.radius_m.resize(n);
+  m.mass_kg.resize(n);
+  m.inv_mass_per_kg.resize(n);
+  m.inv_inertia_per_kg_m2.resize(n);
+  m.material.resize(n);
+  m.min_radius_m = kInfinite;
+  m.max_radius_m = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const ParticleDef& p = scene.particles[i];
+    m.radius_m[i] = p.radius_m;
+    m.material[i] = p.material;
+    m.mass_kg[i] = sphere_mass_kg(scene.materials[p.material], p.radius_m);
+    m.inv_mass_per_kg[i] = 1.0 / m.mass_kg[i];
+    m.inv_inertia_per_kg_m2[i] = 1.0 / (0.4 * m.mass_kg[i] * p.radius_m * p.radius_m);
+    m.min_radius_m = std::min(m.min_radius_m, p.radius_m);
+    m.max_radius_m = std::max(m.max_radius_m, p.radius_m);
+  }
+  m.material_count = scene.materials.size();
+  m.material_pairs.resize(m.material_count * m.material_count);
+  for (std::size_t a = 0; a < m.material_count; ++a) {
+    for (std::size_t b = 0; b < m.material_count; ++b) {
+      m.material_pairs[a * m.material_count + b] =
+          mix_materials(scene.materials[a], scene.materials[b]);
+    }
+  }
+  m.stable_step = stable_time_step(scene);
+  m.time_step_s = scene.time_step_s > 0 ? scene.time_step_s : m.stable_step.time_step_s;
+  m.skin_m = scene.skin_fraction_of_min_radius * m.min_radius_m;
+  m.moisture_range_m =
+      std::visit([&](const auto& law) { return law.max_range_m(m.max_radius_m); }, scene.moisture);
+
+  State& s = state_;
+  s.position_m.resize(n);
+  s.velocity_m_per_s.resize(n);
+  s.angular_velocity_rad_per_s.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    s.position_m[i] = scene.particles[i].position_m;
+    s.velocity_m_per_s[i] = scene.particles[i].velocity_m_per_s;
+    s.angular_velocity_rad_per_s[i] = scene.particles[i].angular_velocity_rad_per_s;
+  }
+  s.force_N.assign(n, Vec3{});
+  s.torque_N_m.assign(n, Vec3{});
+  s.floor_tangential_overlap_m.assign(n, Vec3{});
+  s.cylinder_tangential_overlap_m.assign(n, Vec3{});
+  s.body_tangential_overlap_m.assign(scene.bodies.size(), std::vector<Vec3>(n));
+  s.body_force_scratch_N.assign(scene.bodies.size(), std::vector<double>(n, 0.0));
+  for (const BodyDef& b : scene.bodies) {
+    BodyState bs;
+    bs.z_m = b.reference_z_m;
+    bs.velocity_z_m_per_s = b.velocity_z_m_per_s;
+    bs.held = b.held;
+    s.bodies.push_back(bs);
+  }
+  s.rng.seed(scene.seed);
+
+  rebuild_neighbors();
+  compute_forces();
+  // Reject scenes that start in a state the health check would stop on, naming the particle.
+  try {
+    check_health();
+  } catch (const SimulationError& e) {
+    throw SceneError("particles", std::string("initial state rejected: ") + e.what());
+  }
+}
+
+void World::rebuild_neighbors() {
+  build_neighbor_list(state_.position_m, model_.radius_m, model_.moisture_range_m + model_.skin_m,
+                      state_.neighbors);
+  rebuild_pending_ = false;
+}
+
+void World::compute_forces() {
+  std::visit([this](const auto& law) { compute_forces_with(law); }, model_.scene.moisture);
+}
+
+template <class Moisture>
+void World::compute_forces_with(const Moisture& law) {
+  const Model& m = model_;
+  State& s = state_;
+  NeighborList& nl = s.neighbors;
+  const double dt = m.time_step_s;
+  const double alpha = m.scene.damping_alpha;
+  const double mu = m.scene.particle_friction;
+  const double mu_wall = m.scene.wall_friction;
+  const auto& x = s.position_m;
+  const auto& v = s.velocity_m_per_s;
+  const auto& w = s.angular_velocity_rad_per_s;
+  const std::int64_t pairs = static_cast<std::int64_t>(nl.size());
+  const double range = Moisture::kActive ? m.moisture_range_m : 0.0;
+
+  // Pass 1: every listed pair writes its own force slot (no two iterations share memory).
+#pragma omp parallel for schedule(static) num_threads(m.scene.threads)
+  for (std::int64_t k = 0; k < pairs; ++k) {
+    const std::uint32_t i = nl.first[k];
+    const std::uint32_t j = nl.second[k];
+    const double ri = m.radius_m[i], rj = m.radius_m[j];
+    const Vec3 delta = x[j] - x[i];
+    const double dist_sq = norm_sq(delta);
+    const double reach = ri + rj + range;
+    if (dist_sq >= reach * reach || dist_sq == 0.0) {
+      nl.force_on_second_N[k] = Vec3{};
+      nl.torque_on_first_N_m[k] = Vec3{};
+      nl.torque_on_second_N_m[k] = Vec3{};
+      nl.tangential_overlap_m[k] = Vec3{};
+      continue;
+    }
+    const double dist = std::sqrt(dist_sq);
+    const Vec3 n = (1.0 / dist) * delta;
+    const double overlap = ri + rj - dist;
+    const double moisture_force = law.force_N(overlap, ri, rj);
+    if (overlap <= 0.0) {
+      nl.force_on_second_N[k] = (-moisture_force) * n;
+      nl.torque_on_first_N_m[k] = Vec3{};
+      nl.torque_on_second_N_m[k] = Vec3{};
+      nl.tangential_overlap_m[k] = Vec3{};
+      continue;
+    }
+    const PairCoefficients c = pair_coefficients(m.pair(m.material[i], m.material[j]), ri,
+                                                 m.mass_kg[i], rj, m.mass_kg[j], alpha);
+    const Vec3 lever_i = (ri - 0.5 * overlap) * n;     // x_c - x_i
+    const Vec3 lever_j = (-(rj - 0.5 * overlap)) * n;  // x_c - x_j
+    ContactKinematics kin;
+    kin.normal = n;
+    kin.overlap_m = overlap;
+    kin.relative_velocity_m_per_s = (v[j] + cross(w[j], lever_j)) - (v[i] + cross(w[i], lever_i));
+    kin.normal_spin_rad_per_s = 0.5 * dot(w[i] + w[j], n);
+    const ContactForce f =
+        hertz_mindlin_contact(c, mu, kin, moisture_force, dt, nl.tangential_overlap_m[k]);
+    nl.force_on_second_N[k] = f.normal_N * n + f.tangential_N;
+    nl.torque_on_first_N_m[k] = cross(lever_i, -f.tangential_N);
+    nl.torque_on_second_N_m[k] = cross(lever_j, f.tangential_N);
+  }
+
+  // Pass 2: each particle sums its pair slots in ascending pair order, then adds gravity and
+  // its own container and body contacts (their history slots belong to the particle).
+  const std::int64_t n = static_cast<std::int64_t>(m.radius_m.size());
+  const ContainerDef& box = m.scene.container;
+  const std::size_t body_count = m.scene.bodies.size();
+  const Vec3 g = m.scene.gravity_m_per_s2;
+#pragma omp parallel for schedule(static) num_threads(m.scene.threads)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    Vec3 force = m.mass_kg[i] * g;
+    Vec3 torque;
+    for (std::uint32_t e = nl.incidence_offset[i]; e < nl.incidence_offset[i + 1]; ++e) {
+      const std::uint32_t entry = nl.incidence[e];
+      const std::uint32_t k = entry & ~NeighborList::kSecondFlag;
+      if (entry & NeighborList::kSecondFlag) {
+        force += nl.force_on_second_N[k];
+        torque += nl.torque_on_second_N_m[k];
+      } else {
+        force -= nl.force_on_second_N[k];
+        torque += nl.torque_on_first_N_m[k];
+      }
+    }
+    const double r = m.radius_m[i];
+    // Contact of particle i (body 1) with a rigid surface (body 2) moving at surface_velocity.
+    const auto surface = [&](const SurfaceContact& sc, std::uint32_t surface_material,
+                             const Vec3& surface_velocity, double friction,
+                             Vec3& history) -> double {
+      if (sc.overlap_m <= 0.0) {
+        history = Vec3{};
+        return 0.0;
+      }
+      const PairCoefficients c =
+          pair_coefficients(m.pair(m.material[i], surface_material), r, m.mass_kg[i],
+                            sc.surface_radius_m, kInfinite, alpha);
+      const Vec3 lever = (r - 0.5 * sc.overlap_m) * sc.normal;
+      ContactKinematics kin;
+      kin.normal = sc.normal;
+      kin.overlap_m = sc.overlap_m;
+      kin.relative_velocity_m_per_s = surface_velocity - (v[i] + cross(w[i], lever));
+      kin.normal_spin_rad_per_s = 0.5 * dot(w[i], sc.normal);
+      const ContactForce f = hertz_mindlin_contact(c, friction, kin, 0.0, dt, history);
+      const Vec3 on_surface = f.normal_N * sc.normal + f.tangential_N;
+      force -= on_surface;
+      torque += cross(lever, -f.tangential_N);
+      return on_surface.z;
+    };
+    if (box.has_floor) {
+      surface(floor_contact(box, x[i], r), box.material, Vec3{}, mu_wall,
+              s.floor_tangential_overlap_m[i]);
+    }
+    if (box.has_cylinder) {
+      surface(cylinder_contact(box, x[i], r), box.material, Vec3{}, mu_wall,
+              s.cylinder_tangential_overlap_m[i]);
+    }
+    for (std::size_t b = 0; b < body_count; ++b) {
+      const BodyDef& def = m.scene.bodies[b];
+      const BodyState& bs = s.bodies[b];
+      const SurfaceContact sc = body_contact(def, bs.z_m, x[i], r, 0.0);
+      s.body_force_scratch_N[b][i] = surface(sc, def.material, {0.0, 0.0, bs.velocity_z_m_per_s},
+                                             mu_wall, s.body_tangential_overlap_m[b][i]);
+    }
+    s.force_N[i] = force;
+    s.torque_N_m[i] = torque;
+  }
+
+  // Body forces: fixed-order sums, so independent of the thread count.
+  for (std::size_t b = 0; b < body_count; ++b) {
+    double total = 0.0;
+    for (double f : s.body_force_scratch_N[b])
+      total += f;
+    s.bodies[b].contact_force_z_N = total;
+    s.bodies[b].load_N = body_load_N(m.scene.bodies[b], s.time_s);
+  }
+}
+
+namespace {
+double body_acceleration(const BodyDef& def, const BodyState& bs, double gravity_z) {
+  return (bs.contact_force_z_N - bs.load_N) / def.mass_kg + gravity_z;
+}
+}  // namespace
+
+void World::step() {
+  const Model& m = model_;
+  State& s = state_;
+  const double dt = m.time_step_s;
+  const double half = 0.5 * dt;
+  const std::int64_t n = static_cast<std::int64_t>(m.radius_m.size());
+
+  // Velocity Verlet, first half kick and drift.
+#pragma omp parallel for schedule(static) num_threads(m.scene.threads)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    s.velocity_m_per_s[i] += (half * m.inv_mass_per_kg[i]) * s.force_N[i];
+    s.angular_velocity_rad_per_s[i] += (half * m.inv_inertia_per_kg_m2[i]) * s.torque_N_m[i];
+    s.position_m[i] += dt * s.velocity_m_per_s[i];
+  }
+  for (std::size_t b = 0; b < s.bodies.size(); ++b) {
+    BodyState& bs = s.bodies[b];
+    if (!bs.held) {
+      bs.velocity_z_m_per_s +=
+          half * body_acceleration(m.scene.bodies[b], bs, m.scene.gravity_m_per_s2.z);
+    }
+    bs.z_m += dt * bs.velocity_z_m_per_s;
+  }
+  s.time_s += dt;
+  ++s.step;
+
+  if (rebuild_pending_ ||
+      needs_rebuild(s.position_m, s.neighbors, 0.5 * m.skin_m, m.scene.threads)) {
+    rebuild_neighbors();
+  }
+  compute_forces();
+
+  // Second half kick with the new forces.
+#pragma omp parallel for schedule(static) num_threads(m.scene.threads)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    s.velocity_m_per_s[i] += (half * m.inv_mass_per_kg[i]) * s.force_N[i];
+    s.angular_velocity_rad_per_s[i] += (half * m.inv_inertia_per_kg_m2[i]) * s.torque_N_m[i];
+  }
+  for (std::size_t b = 0; b < s.bodies.size(); ++b) {
+    BodyState& bs = s.bodies[b];
+    if (!bs.held) {
+      bs.velocity_z_m_per_s +=
+          half * body_acceleration(m.scene.bodies[b], bs, m.scene.gravity_m_per_s2.z);
+    }
+  }
+
+  if (s.step % m.scene.health.check_interval_steps == 0)
+    check_health();
+}
+
+void World::run_until(double time_s) {
+  while (state_.time_s < time_s)
+    step();
+}
+
+void World::run_steps(std::uint64_t steps) {
+  for (std::uint64_t k = 0; k < steps; ++k)
+    step();
+}
+
+double World::kinetic_energy_J() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < particle_count(); ++i) {
+    e += 0.5 * model_.mass_kg[i] * norm_sq(state_.velocity_m_per_s[i]) +
+         0.5 / model_.inv_inertia_per_kg_m2[i] * norm_sq(state_.angular_velocity_rad_per_s[i]);
+  }
+  for (std::size_t b = 0; b < state_.bodies.size(); ++b) {
+    const double vz = state_.bodies[b].velocity_z_m_per_s;
+    e += 0.5 * model_.scene.bodies[b].mass_kg * vz * vz;
+  }
+  return e;
+}
+
+double World::gravitational_energy_J() const {
+  double e = 0.0;
+  const Vec3 g = model_.scene.gravity_m_per_s2;
+  for (std::size_t i = 0; i < particle_count(); ++i) {
+    e -= model_.mass_kg[i] * dot(g, state_.position_m[i]);
+  }
+  for (std::size_t b = 0; b < state_.bodies.size(); ++b) {
+    e -= model_.scene.bodies[b].mass_kg * g.z * state_.bodies[b].z_m;
+  }
+  return e;
+}
+
+std::size_t World::contact_count() const {
+  const NeighborList& nl = state_.neighbors;
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < nl.size(); ++k) {
+    const std::uint32_t i = nl.first[k], j = nl.second[k];
+    const double reach = model_.radius_m[i] + model_.radius_m[j];
+    if (norm_sq(state_.position_m[j] - state_.position_m[i]) < reach * reach)
+      ++count;
+  }
+  return count;
+}
+
+void World::check_health() {
+  const Model& m = model_;
+  const State& s = state_;
+  Health h;
+  const auto where = [&] {
+    return "at t = " + fmt(s.time_s) + " s (step " + std::to_string(s.step) + ")";
+  };
+  const double suggested =
+      m.time_step_s > m.stable_step.time_step_s ? m.stable_step.time_step_s : 0.5 * m.time_step_s;
+  const auto advice = [&] {
+    return "; time step " + fmt(m.time_step_s) + " s, try " + fmt(suggested) +
+           " s (automatic estimate " + fmt(m.stable_step.time_step_s) + " s, limited by " +
+           m.stable_step.limiting_contact + ")";
+  };
+  const auto neighbours_of = [&](std::size_t i) {
+    std::string list;
+    const NeighborList& nl = s.neighbors;
+    for (std::uint32_t e = nl.incidence_offset[i];
+         e < nl.incidence_offset[i + 1] && e < nl.incidence_offset[i] + 8; ++e) {
+      const std::uint32_t k = nl.incidence[e] & ~NeighborList::kSecondFlag;
+      list += (list.empty() ? "" : ", ") +
+              std::to_string(nl.first[k] == i ? nl.second[k] : nl.first[k]);
+    }
+    return list.empty() ? std::string("none") : "particles " + list;
+  };
+  for (std::size_t i = 0; i < particle_count(); ++i) {
+    if (!is_finite(s.position_m[i]) || !is_finite(s.velocity_m_per_s[i]) ||
+        !is_finite(s.angular_velocity_rad_per_s[i])) {
+      throw SimulationError("non-finite state of particle " + std::to_string(i) + " " + where() +
+                            " (its neighbours: " + neighbours_of(i) + ")" + advice());
+    }
+    const double speed = norm(s.velocity_m_per_s[i]);
+    if (speed > h.max_speed_m_per_s) {
+      h.max_speed_m_per_s = speed;
+      h.fastest_particle = static_cast<std::uint32_t>(i);
+    }
+  }
+  for (std::size_t b = 0; b < s.bodies.size(); ++b) {
+    if (!std::isfinite(s.bodies[b].z_m) || !std::isfinite(s.bodies[b].velocity_z_m_per_s)) {
+      throw SimulationError("non-finite state of body '" + m.scene.bodies[b].name + "' " + where() +
+                            advice());
+    }
+  }
+  const NeighborList& nl = s.neighbors;
+  for (std::size_t k = 0; k < nl.size(); ++k) {
+    const std::uint32_t i = nl.first[k], j = nl.second[k];
+    const double overlap = m.radius_m[i] + m.radius_m[j] - norm(s.position_m[j] - s.position_m[i]);
+    const double fraction = overlap / std::min(m.radius_m[i], m.radius_m[j]);
+    if (fraction > h.max_overlap_fraction) {
+      h.max_overlap_fraction = fraction;
+      h.worst_contact = "particles " + std::to_string(i) + " and " + std::to_string(j);
+    }
+  }
+  const ContainerDef& box = m.scene.container;
+  for (std::size_t i = 0; i < particle_count(); ++i) {
+    const double r = m.radius_m[i];
+    const auto consider = [&](double overlap, const std::string& what) {
+      if (overlap / r > h.max_overlap_fraction) {
+        h.max_overlap_fraction = overlap / r;
+        h.worst_contact = "particle " + std::to_string(i) + " and " + what;
+      }
+    };
+    if (box.has_floor)
+      consider(floor_contact(box, s.position_m[i], r).overlap_m, "the floor");
+    if (box.has_cylinder) {
+      consider(cylinder_contact(box, s.position_m[i], r).overlap_m, "the cylinder wall");
+    }
+    for (std::size_t b = 0; b < s.bodies.size(); ++b) {
+      const BodyDef& def = m.scene.bodies[b];
+      consider(body_contact(def, s.bodies[b].z_m, s.position_m[i], r, 0.0).overlap_m,
+               "body '" + def.name + "'");
+    }
+  }
+  health_ = h;
+  // Without any overlap left (the pair already flew apart), name the fastest particle's
+  // closest neighbour instead: that is the contact that blew up.
+  const auto closest_to = [&](std::size_t i) {
+    double best_gap = kInfinite;
+    std::size_t best = i;
+    for (std::uint32_t e = nl.incidence_offset[i]; e < nl.incidence_offset[i + 1]; ++e) {
+      const std::uint32_t k = nl.incidence[e] & ~NeighborList::kSecondFlag;
+      const std::size_t j = nl.first[k] == i ? nl.second[k] : nl.first[k];
+      const double gap = norm(s.position_m[j] - s.position_m[i]) - m.radius_m[i] - m.radius_m[j];
+      if (gap < best_gap) {
+        best_gap = gap;
+        best = j;
+      }
+    }
+    if (best == i) {  // flew out of its list: search everyone (error path only)
+      for (std::size_t j = 0; j < particle_count(); ++j) {
+        if (j == i)
+          continue;
+        const double gap = norm(s.position_m[j] - s.position_m[i]) - m.radius_m[i] - m.radius_m[j];
+        if (gap < best_gap) {
+          best_gap = gap;
+          best = j;
+        }
+      }
+    }
+    if (best == i)
+      return std::string("particle ") + std::to_string(i) + " is alone";
+    return "closest pair particles " + std::to_string(std::min(i, best)) + " and " +
+           std::to_string(std::max(i, best)) + ", gap " + fmt(1e3 * best_gap) + " mm";
+  };
+  const std::string worst = h.worst_contact.empty()
+                                ? closest_to(h.fastest_particle)
+                                : "worst contact " + h.worst_contact + " overlapping by " +
+                                      fmt(100.0 * h.max_overlap_fraction) +
+                                      " % of the smaller radius";
+  if (h.max_overlap_fraction > m.scene.health.max_overlap_fraction) {
+    throw SimulationError("excessive overlap " + where() + ": " + worst + " (limit " +
+                          fmt(100.0 * m.scene.health.max_overlap_fraction) + " %)" + advice());
+  }
+  if (h.max_speed_m_per_s > m.scene.health.max_speed_m_per_s) {
+    throw SimulationError("kinetic energy blow-up " + where() + ": particle " +
+                          std::to_string(h.fastest_particle) + " moves at " +
+                          fmt(h.max_speed_m_per_s) + " m/s (limit " +
+                          fmt(m.scene.health.max_speed_m_per_s) + " m/s); " + worst + advice());
+  }
+}
+
+namespace {
+struct Fnv1a {
+  std::uint64_t h = 1469598103934665603ull;
+  void bytes(const void* data, std::size_t size) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t k = 0; k < size; ++k) {
+      h ^= p[k];
+      h *= 1099511628211ull;
+    }
+  }
+  template <class T>
+  void vec(const std::vector<T>& v) {
+    bytes(v.data(), v.size() * sizeof(T));
+  }
+};
+}  // namespace
+
+std::uint64_t World::state_hash() const {
+  Fnv1a f;
+  const State& s = state_;
+  f.vec(s.position_m);
+  f.vec(s.velocity_m_per_s);
+  f.vec(s.angular_velocity_rad_per_s);
+  f.vec(s.neighbors.tangential_overlap_m);
+  f.vec(s.floor_tangential_overlap_m);
+  f.vec(s.cylinder_tangential_overlap_m);
+  for (const auto& h : s.body_tangential_overlap_m)
+    f.vec(h);
+  for (const BodyState& b : s.bodies) {
+    f.bytes(&b.z_m, sizeof b.z_m);
+    f.bytes(&b.velocity_z_m_per_s, sizeof b.velocity_z_m_per_s);
+  }
+  f.bytes(&s.time_s, sizeof s.time_s);
+  f.bytes(&s.step, sizeof s.step);
+  return f.h;
+}
+
+}  // namespace wetbase::sim

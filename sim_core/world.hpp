@@ -1,0 +1,162 @@
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sim_core/material.hpp"
+#include "sim_core/neighbor_grid.hpp"
+#include "sim_core/scene.hpp"
+#include "sim_core/time_step.hpp"
+#include "sim_core/vec3.hpp"
+
+namespace wetbase::sim {
+
+// Invalid scene definition. field() names the offending member, e.g. "particles[3].radius_m".
+class SceneError : public std::invalid_argument {
+ public:
+  SceneError(std::string field, const std::string& message)
+      : std::invalid_argument(field + ": " + message), field_(std::move(field)) {}
+  const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
+};
+
+// The run became unstable (non-finite state, excessive overlap, runaway speed). The message
+// names the time, the step, the worst contact and a step that would be stable.
+class SimulationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Everything fixed for the duration of a run, derived once from the SceneDef (MuJoCo's
+// mjModel): per-particle constants, mixed material pairs, geometry, force laws, the step.
+struct Model {
+  SceneDef scene;  // the definition it was built from (bodies, container, laws, settings)
+
+  // Per particle (shape: particle count); constant during the run.
+  std::vector<double> radius_m;
+  std::vector<double> mass_kg;
+  std::vector<double> inv_mass_per_kg;
+  std::vector<double> inv_inertia_per_kg_m2;  // solid sphere, I = 2/5 m r^2
+  std::vector<std::uint32_t> material;
+
+  // Material pairs, row-major (shape: materials x materials).
+  std::vector<MaterialPair> material_pairs;
+  std::size_t material_count = 0;
+
+  double time_step_s = 0.0;
+  StableStep stable_step;  // the automatic estimate, reported even when overridden
+  double min_radius_m = 0.0;
+  double max_radius_m = 0.0;
+  double skin_m = 0.0;            // Verlet skin
+  double moisture_range_m = 0.0;  // largest gap with a moisture force (0 when dry)
+
+  const MaterialPair& pair(std::uint32_t a, std::uint32_t b) const {
+    return material_pairs[a * material_count + b];
+  }
+};
+
+// State of one vertically moving body.
+struct BodyState {
+  double z_m = 0.0;  // reference height (disc bottom / cone tip)
+  double velocity_z_m_per_s = 0.0;
+  double contact_force_z_N = 0.0;  // sum of particle forces on the body, last step
+  double load_N = 0.0;             // applied downward load, last step
+  bool held = false;
+};
+
+// Everything that changes (MuJoCo's mjData). Written by World::step.
+struct State {
+  // Per particle (shape: particle count). Forces and torques are written by the force pass
+  // and read by both half kicks of the next velocity-Verlet step.
+  std::vector<Vec3> position_m;
+  std::vector<Vec3> velocity_m_per_s;
+  std::vector<Vec3> angular_velocity_rad_per_s;
+  std::vector<Vec3> force_N;
+  std::vector<Vec3> torque_N_m;
+  // Contact history with the container and bodies, one slot per particle (and body).
+  std::vector<Vec3> floor_tangential_overlap_m;
+  std::vector<Vec3> cylinder_tangential_overlap_m;
+  std::vector<std::vector<Vec3>> body_tangential_overlap_m;  // [body][particle]
+
+  std::vector<BodyState> bodies;
+  NeighborList neighbors;
+
+  double time_s = 0.0;
+  std::uint64_t step = 0;
+  std::mt19937_64 rng;
+
+  // Scratch (not part of the state proper): per-particle z force on each body, summed in a
+  // fixed order after the parallel particle pass.
+  std::vector<std::vector<double>> body_force_scratch_N;
+};
+
+// Diagnostics of the latest health check.
+struct Health {
+  double max_overlap_fraction = 0.0;  // largest overlap / smaller radius
+  std::string worst_contact;          // who has it
+  double max_speed_m_per_s = 0.0;
+  std::uint32_t fastest_particle = 0;
+};
+
+class World {
+ public:
+  // Validates the scene (throws SceneError naming the field), derives the model and the initial
+  // state, builds the neighbour list and evaluates the forces at t = 0.
+  explicit World(const SceneDef& scene);
+
+  // One velocity-Verlet step. Throws SimulationError when the health check fails.
+  void step();
+  // Steps until time_s() >= t (at most one step past it).
+  void run_until(double time_s);
+  void run_steps(std::uint64_t steps);
+
+  const Model& model() const { return model_; }
+  const State& state() const { return state_; }
+  // Direct access for test procedures (moving a lid, changing a load). Callers that change
+  // positions should call invalidate_neighbors().
+  State& mutable_state() { return state_; }
+  BodyDef& mutable_body_def(std::size_t body) { return model_.scene.bodies[body]; }
+  void invalidate_neighbors() { rebuild_pending_ = true; }
+
+  double time_s() const { return state_.time_s; }
+  double time_step_s() const { return model_.time_step_s; }
+  std::size_t particle_count() const { return model_.radius_m.size(); }
+
+  double kinetic_energy_J() const;
+  double gravitational_energy_J() const;  // relative to z = 0
+  std::size_t contact_count() const;      // particle-particle pairs with overlap > 0
+  const Health& last_health() const { return health_; }
+  // Runs the health check now; throws SimulationError when it fails.
+  void check_health();
+
+  // 64-bit FNV-1a hash of positions, velocities, spins, contact histories, bodies and time.
+  std::uint64_t state_hash() const;
+
+  // Versioned binary checkpoint of the whole state (see checkpoint.cpp for the layout).
+  void save_checkpoint(const std::string& path) const;
+  // Restores a checkpoint written for a world with the same particles and bodies. The model
+  // (laws, step, loads) comes from this world's scene, so a restored run with the same scene
+  // continues bit-identically.
+  void load_checkpoint(const std::string& path);
+
+ private:
+  void compute_forces();
+  template <class Moisture>
+  void compute_forces_with(const Moisture& law);
+  void rebuild_neighbors();
+
+  Model model_;
+  State state_;
+  Health health_;
+  bool rebuild_pending_ = false;
+};
+
+// Validates a scene; throws SceneError for the first problem found.
+void validate_scene(const SceneDef& scene);
+
+}  // namespace wetbase::sim

@@ -1,0 +1,33 @@
+add_executable(wetbase_tests
+  main.cpp
+  sim_core/test_material.cpp
+  sim_core/test_collision.cpp
+  sim_core/test_contact_memo.cpp
+  sim_core/test_moisture.cpp
+  sim_core/test_geometry.cpp
+  sim_core/test_determinism.cpp
+  sim_core/test_health.cpp
+  service/test_scene_json.cpp
+)
+target_include_directories(wetbase_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(wetbase_tests PRIVATE wetbase_service_lib Catch2::Catch2 wetbase_warnings)
+catch_discover_tests(wetbase_tests)
+
+# The executable itself: help, version, a valid scene, an invalid one (exit 2), and the bench
+# on a small bed with its own cache directory.
+set(WETBASE_EXE $<TARGET_FILE:wetbase>)
+add_test(NAME cli.help COMMAND ${WETBASE_EXE} --help)
+set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "run SCENE.json.*bench.*demo")
+add_test(NAME cli.version COMMAND ${WETBASE_EXE} --version)
+set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "wetbase ${PROJECT_VERSION}")
+add_test(NAME cli.run_example COMMAND ${WETBASE_EXE} run ${PROJECT_SOURCE_DIR}/examples/two-spheres.json --until 0.01 --json)
+set_tests_properties(cli.run_example PROPERTIES PASS_REGULAR_EXPRESSION "\"state_hash\":\"[0-9a-f]+\"")
+add_test(NAME cli.run_wet_example COMMAND ${WETBASE_EXE} run ${PROJECT_SOURCE_DIR}/examples/wet-drop-under-lid.json --until 0.005 --json)
+set_tests_properties(cli.run_wet_example PROPERTIES PASS_REGULAR_EXPRESSION "\"name\":\"lid\"")
+add_test(NAME cli.run_invalid COMMAND ${WETBASE_EXE} run ${CMAKE_CURRENT_SOURCE_DIR}/service/bad_scene.json --json)
+set_tests_properties(cli.run_invalid PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.run_invalid_message COMMAND ${WETBASE_EXE} run ${CMAKE_CURRENT_SOURCE_DIR}/service/bad_scene.json --json)
+set_tests_properties(cli.run_invalid_message PROPERTIES PASS_REGULAR_EXPRESSION "\"field\":\"bodies\\[0\\]\\.mass_kg\"")
+add_test(NAME cli.bench_small COMMAND ${WETBASE_EXE} bench --particles 300 --steps 200 --threads 2 --json --settle-cap 0.02
+         --cache-dir ${CMAKE_CURRENT_BINARY_DIR}/bench-cache)
+set_tests_properties(cli.bench_small PROPERTIES PASS_REGULAR_EXPRESSION "\"particle_steps_per_s\":[0-9.e+]+.*\"state_hash\"")

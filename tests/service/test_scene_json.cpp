@@ -1,0 +1,99 @@
+// Scene JSON: bad input gets an error naming the field and the allowed range, never a crash or
+// a silent default.
+#include <catch2/catch.hpp>
+
+#include "service/scene_json.hpp"
+#include "sim_core/world.hpp"
+
+using namespace wetbase::service;
+
+namespace {
+
+const char* kTwoSpheres = R"({
+  "container": {"cylinder": false},
+  "particles": [
+    {"position_m": [0, 0, 0.005], "radius_m": 0.005},
+    {"position_m": [0.02, 0, 0.005], "radius_m": 0.005, "velocity_m_per_s": [-1, 0, 0]}
+  ],
+  "duration_s": 0.001
+})";
+
+std::string field_of(const std::string& text) {
+  try {
+    parse_run_spec_text(text);
+  } catch (const InputError& e) {
+    return e.field() + " | " + e.what();
+  }
+  return "(accepted)";
+}
+
+std::string with(const std::string& key_value) {
+  std::string s = kTwoSpheres;
+  s.insert(s.find('{') + 1, key_value + ",");
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("a valid scene parses and runs", "[json]") {
+  RunSpec spec = parse_run_spec_text(kTwoSpheres);
+  CHECK(spec.scene.particles.size() == 2);
+  CHECK(spec.duration_s == 0.001);
+  wetbase::sim::World w(spec.scene);
+  w.run_until(spec.duration_s);
+  CHECK(w.time_s() >= 0.001);
+}
+
+TEST_CASE("malformed and ill-typed input is rejected with the field named", "[json]") {
+  CHECK_THAT(field_of("{\"particles\": ["),
+             Catch::StartsWith("(document)") && Catch::Contains("malformed"));
+  CHECK_THAT(field_of(with("\"gravty_m_per_s2\": [0, 0, -9.81]")),
+             Catch::StartsWith("gravty_m_per_s2 |") && Catch::Contains("unknown field"));
+  CHECK_THAT(field_of(with("\"damping_alpha\": \"0.07\"")), Catch::StartsWith("damping_alpha |"));
+  CHECK_THAT(field_of(with("\"damping_alpha\": 3")),
+             Catch::StartsWith("damping_alpha |") && Catch::Contains("[0, 2]"));
+  CHECK_THAT(field_of(with("\"threads\": 1.5")), Catch::StartsWith("threads |"));
+  CHECK_THAT(field_of(with("\"moisture\": {\"law\": \"suction\", \"suction_kPa\": 1e7}")),
+             Catch::StartsWith("moisture.suction_kPa |") && Catch::Contains("100000"));
+  CHECK_THAT(field_of(with("\"moisture\": {\"law\": \"glue\"}")),
+             Catch::StartsWith("moisture.law |"));
+  // JSON has no NaN; a huge literal overflows to infinity and is refused as non-finite.
+  CHECK_THAT(field_of(with("\"time_step_s\": 1e400")),
+             Catch::StartsWith("(document)") || Catch::StartsWith("time_step_s"));
+}
+
+TEST_CASE("particle and body errors name the element", "[json]") {
+  std::string s = kTwoSpheres;
+  s.replace(s.find("\"radius_m\": 0.005"), 17, "\"radius_m\": -0.005");
+  CHECK_THAT(field_of(s),
+             Catch::StartsWith("particles[0].radius_m |") && Catch::Contains("(0, 1] m"));
+  CHECK_THAT(
+      field_of(
+          with(R"("bodies": [{"shape": "disc", "outer_radius_m": 0.05, "inner_radius_m": 0.06}])")),
+      Catch::StartsWith("bodies[0].inner_radius_m |"));
+  CHECK_THAT(field_of(with(R"("bodies": [{"shape": "cone", "mass_kg": 13}])")),
+             Catch::StartsWith("bodies[0].shape |"));
+  CHECK_THAT(field_of(with(R"("bodies": [{"shape": "disc", "mass_kg": -1}])")),
+             Catch::StartsWith("bodies[0].mass_kg |"));
+  CHECK_THAT(
+      field_of(with(
+          R"("bodies": [{"load": [{"time_s": 0.02, "downward_force_N": 1}, {"time_s": 0.01, "downward_force_N": 0}]}])")),
+      Catch::StartsWith("bodies[0].load[1].time_s |"));
+}
+
+TEST_CASE("generated particles from a named mixture", "[json]") {
+  RunSpec spec = parse_run_spec_text(R"({
+    "container": {"cylinder_radius_m": 0.075},
+    "generate": {"mixture": "mono10", "count": 200, "solid_fraction": 0.3},
+    "seed": 5
+  })");
+  REQUIRE(spec.scene.particles.size() == 200);
+  for (const auto& p : spec.scene.particles) {
+    CHECK(p.radius_m >= 0.0045 - 1e-12);
+    CHECK(p.radius_m <= 0.0055 + 1e-12);
+  }
+  CHECK_THAT(field_of(R"({"generate": {"mixture": "class6", "count": 10}})"),
+             Catch::StartsWith("generate.mixture |"));
+  CHECK_THAT(field_of(R"({"generate": {"mixture": "mono10", "count": 0}})"),
+             Catch::StartsWith("generate.count |"));
+}

@@ -1,0 +1,105 @@
+// Same scene + seed + thread count => same state; checkpoints restore bit-exactly; results do
+// not depend on the thread count at all (forces are summed in a fixed order).
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "sim_core/named_scenes.hpp"
+#include "tests/sim_core/fixtures.hpp"
+
+using namespace wetbase::test;
+
+namespace {
+
+// 400 spheres stirred in a 75 mm cylinder (random velocities up to 1 m/s, so they collide at
+// once) under a 2 kg disc pressing down on them, optionally wet: exercises pairs, walls, a
+// body and moisture within a few thousand steps.
+SceneDef busy_scene(bool wet, int threads) {
+  SceneDef s = loose_cylinder_scene(mono10_mixture(), 400, 0.075, 11, 0.4);
+  s.threads = threads;
+  if (wet)
+    s.moisture = SuctionMoisture{20e3};
+  std::mt19937_64 rng(3);
+  double top = 0.0;
+  for (ParticleDef& p : s.particles) {
+    const auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5; };
+    p.velocity_m_per_s = {2 * u(), 2 * u(), 2 * u()};
+    top = std::max(top, p.position_m.z + p.radius_m);
+  }
+  BodyDef lid;
+  lid.name = "lid";
+  lid.mass_kg = 2.0;
+  lid.outer_radius_m = 0.07;
+  lid.reference_z_m = top - 1e-4;  // resting on the top particle (2 % overlap)
+  lid.velocity_z_m_per_s = -0.5;
+  s.bodies = {lid};
+  return s;
+}
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("wetbase-test-" + name)).string();
+}
+
+}  // namespace
+
+TEST_CASE("identical runs give identical state hashes, on 1 and 2 threads", "[determinism]") {
+  for (bool wet : {false, true}) {
+    INFO((wet ? "wet" : "dry"));
+    World a(busy_scene(wet, 1)), b(busy_scene(wet, 1)), c(busy_scene(wet, 2));
+    double max_lid_force = 0.0;
+    for (int k = 0; k < 3000; ++k) {
+      a.step();
+      max_lid_force = std::max(max_lid_force, a.state().bodies[0].contact_force_z_N);
+    }
+    b.run_steps(3000);
+    c.run_steps(3000);
+    CHECK(a.state_hash() == b.state_hash());
+    CHECK(a.state_hash() == c.state_hash());
+    CHECK(a.contact_count() > 0);
+    CHECK(a.state().neighbors.build_count > 1);  // the list was rebuilt during the run
+    CHECK(max_lid_force > 0.0);                  // the lid has met the particles
+  }
+}
+
+TEST_CASE("a restored checkpoint continues bit-identically", "[determinism][checkpoint]") {
+  for (bool wet : {false, true}) {
+    INFO((wet ? "wet" : "dry"));
+    const std::string path = temp_path(wet ? "wet.ckpt" : "dry.ckpt");
+    World original(busy_scene(wet, 2));
+    original.run_steps(1500);
+    original.save_checkpoint(path);
+    original.run_steps(1500);
+
+    World restored(busy_scene(wet, 1));  // another thread count, a fresh world
+    restored.load_checkpoint(path);
+    CHECK(restored.state().step == 1500);
+    restored.run_steps(1500);
+    CHECK(restored.state_hash() == original.state_hash());
+    std::filesystem::remove(path);
+  }
+}
+
+TEST_CASE("damaged or mismatched checkpoints are refused with a reason", "[checkpoint]") {
+  const std::string path = temp_path("bad.ckpt");
+  World w(busy_scene(false, 1));
+  w.run_steps(10);
+  w.save_checkpoint(path);
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(200);
+    f.put('\x5a');
+  }
+  World target(busy_scene(false, 1));
+  const std::uint64_t before = target.state_hash();
+  CHECK_THROWS_WITH(target.load_checkpoint(path), Catch::Contains("checksum"));
+  CHECK(target.state_hash() == before);  // a refused checkpoint leaves the world untouched
+
+  w.save_checkpoint(path);
+  SceneDef other = busy_scene(false, 1);
+  other.particles.pop_back();
+  World smaller(other);
+  CHECK_THROWS_WITH(smaller.load_checkpoint(path), Catch::Contains("particles"));
+  std::filesystem::remove(path);
+  CHECK_THROWS_WITH(smaller.load_checkpoint(path), Catch::Contains("cannot open"));
+}
