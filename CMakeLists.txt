@@ -15,6 +15,12 @@ option(WETBASE_BUILD_TESTS "Build the Catch2 tests" ON)
 set(WETBASE_SANITIZE "" CACHE STRING
     "Comma-separated sanitizers for the whole build: address,undefined or thread")
 
+option(WETBASE_DRY_ONLY "Benchmark-only: compile no moisture law (dry kernel comparison)" OFF)
+if(WETBASE_DRY_ONLY)
+  add_compile_definitions(WETBASE_DRY_ONLY)
+  set(WETBASE_BUILD_TESTS OFF)
+endif()
+
 # Portable by default: -march=native would make golden numbers machine-dependent.
 set(WETBASE_ARCH_FLAGS "" CACHE STRING "Extra code-generation flags, e.g. -march=native")
 
@@ -29,7 +35,10 @@ if(WETBASE_ARCH_FLAGS)
   target_compile_options(wetbase_warnings INTERFACE ${_arch})
 endif()
 if(WETBASE_SANITIZE)
-  add_compile_options(-fsanitize=${WETBASE_SANITIZE} -fno-omit-frame-pointer -g)
+  # GCC 12 reports false maybe-uninitialized warnings inside libstdc++ <regex> (pulled in by
+  # Catch2) when sanitizers are on; that one warning is not an error in sanitizer builds.
+  add_compile_options(-fsanitize=${WETBASE_SANITIZE} -fno-omit-frame-pointer -g
+                      $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   add_link_options(-fsanitize=${WETBASE_SANITIZE})
 endif()
 

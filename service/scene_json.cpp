@@ -227,6 +227,7 @@ sim::MoistureLaw parse_moisture(const json& j) {
   sim::MoistureLaw out;
   if (law == "none") {
     out = sim::NoMoisture{};
+#ifndef WETBASE_DRY_ONLY
   } else if (law == "exponential") {
     sim::ExponentialMoisture e;
     e.max_force_N = r.number("max_force_N", 0.0, 0.0, 1e6, "in [0, 1e6] N");
@@ -239,6 +240,7 @@ sim::MoistureLaw parse_moisture(const json& j) {
     // Report Tables 4-5 go to 250 kPa; 1e5 kPa bounds typos, not physics.
     s.suction_Pa = 1e3 * r.number("suction_kPa", 0.0, 0.0, 1e5, "in [0, 100000] kPa");
     out = s;
+#endif
   } else {
     throw InputError("moisture.law",
                      "must be one of none, exponential, suction (got \"" + law + "\")");

@@ -109,6 +109,7 @@ void validate_scene(const SceneDef& s) {
       previous = body.load[k].time_s;
     }
   }
+#ifndef WETBASE_DRY_ONLY
   if (const auto* e = std::get_if<ExponentialMoisture>(&s.moisture)) {
     require(std::isfinite(e->max_force_N) && e->max_force_N >= 0, "moisture.max_force_N",
             ">= 0 and finite", e->max_force_N);
@@ -121,6 +122,7 @@ void validate_scene(const SceneDef& s) {
     require(std::isfinite(su->suction_Pa) && su->suction_Pa >= 0, "moisture.suction_Pa",
             ">= 0 and finite", su->suction_Pa);
   }
+#endif
   require_finite(s.gravity_m_per_s2, "gravity_m_per_s2");
   require(std::isfinite(s.particle_friction) && s.particle_friction >= 0, "particle_friction",
           ">= 0 and finite", s.particle_friction);

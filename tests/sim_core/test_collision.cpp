@@ -59,6 +59,10 @@ TEST_CASE("head-on collision: Hertz contact duration and energy (alpha = 0)", "[
     // Closed form t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5), m* = m/2, R* = r/2.
     const double t_c = 2.868 * std::pow((0.25 * m * m) / (0.5 * r * e_eff * e_eff * v), 0.2);
     INFO("v = " << v << " m/s: contact " << c.contact_duration_s << " s vs Hertz " << t_c << " s");
+    std::printf(
+        "head-on at %.1f m/s: contact %.6g s vs Hertz %.6g s (%+.3f %%), energy %+.2e, e %.9f\n", v,
+        c.contact_duration_s, t_c, 100 * (c.contact_duration_s / t_c - 1), c.energy_ratio - 1,
+        c.restitution);
     // 1 %: the closed form's 2.868 is itself rounded (2.8683...), and counting steps adds at
     // most 1/2000.
     CHECK(near_rel(c.contact_duration_s, t_c, 0.01));
@@ -99,6 +103,8 @@ TEST_CASE("a sphere resting on the floor sits at the Hertz static overlap", "[co
   const double expected = std::pow(m * 9.81 / c.normal_stiffness, 2.0 / 3.0);
   const double overlap = r - w.state().position_m[0].z;
   INFO("overlap " << overlap << " m, (m g / k_n)^(2/3) = " << expected << " m");
+  std::printf("resting sphere: overlap %.6g m vs (m g / k_n)^(2/3) = %.6g m (%+.4f %%)\n", overlap,
+              expected, 100 * (overlap / expected - 1));
   CHECK(near_rel(overlap, expected, 0.01));  // the issue's 1 %; residual motion is ~1e-9
   CHECK(std::abs(w.state().velocity_m_per_s[0].z) < 1e-6);
 }
@@ -116,6 +122,7 @@ TEST_CASE("a sliding sphere starts rolling at 5/7 of its speed", "[collision]") 
   // Sliding phase: the friction force stays at mu F_n (F_n = contact force normal to the floor).
   // Theory: sliding lasts 2 v0 / (7 mu g) = 0.097 s.
   int sliding_samples = 0;
+  double worst_ratio = 0.0;
   while (w.time_s() < 0.08) {
     w.step();
     const Vec3 f = w.state().force_N[0];
@@ -123,10 +130,13 @@ TEST_CASE("a sliding sphere starts rolling at 5/7 of its speed", "[collision]") 
     const double tangential = std::hypot(f.x, f.y);
     if (w.time_s() > 0.005) {  // past the first elastic transient
       ++sliding_samples;
+      worst_ratio = std::max(worst_ratio, std::abs(tangential / (mu * normal) - 1));
       REQUIRE(near_rel(tangential, mu * normal, 0.01));
     }
   }
   CHECK(sliding_samples > 1000);
+  std::printf("sliding sphere: |F_t / (mu F_n) - 1| <= %.2e over %d steps of sliding\n",
+              worst_ratio, sliding_samples);
   // Rolling phase: average over 20 ms to smooth the tangential-spring oscillation.
   w.run_until(0.15);
   double mean_v = 0.0;
@@ -138,6 +148,8 @@ TEST_CASE("a sliding sphere starts rolling at 5/7 of its speed", "[collision]") 
   }
   mean_v /= samples;
   INFO("rolling speed " << mean_v << " m/s vs 5/7 v0 = " << 5.0 / 7.0 * v0);
+  std::printf("sliding sphere: rolling speed %.6f m/s vs 5/7 v0 = %.6f m/s (%+.3f %%)\n", mean_v,
+              5.0 / 7.0 * v0, 100 * (mean_v / (5.0 / 7.0 * v0) - 1));
   CHECK(near_rel(mean_v, 5.0 / 7.0 * v0, 0.01));
   // Rolling without slipping: v = omega r.
   CHECK(near_rel(w.state().angular_velocity_rad_per_s[0].y * r, mean_v, 0.02));

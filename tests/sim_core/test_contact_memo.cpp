@@ -1,5 +1,6 @@
 // The PFC memo's own checks of the tangential law (memo 1.4.4 and 1.4.5), on the kernel alone.
 #include <catch2/catch.hpp>
+#include <cstdio>
 
 #include "sim_core/contact_hertz_mindlin.hpp"
 #include "tests/sim_core/fixtures.hpp"
@@ -59,6 +60,8 @@ TEST_CASE("tangential force stays fixed relative to a rigidly rotating pair (mem
     // rotation per step (omega dt = 5e-5 rad), so after 31,416 steps the error stays below
     // 1e-3 of the force.
     CHECK(norm(f.tangential_N - expected) < 1e-3 * norm(expected));
+    std::printf("rigid rotation about (%.2f, %.2f, %.2f): |F_t - R F_t0| / |F_t0| = %.2e\n", axis.x,
+                axis.y, axis.z, norm(f.tangential_N - expected) / norm(expected));
     CHECK(near_rel(norm(f.tangential_N), norm(spring_force), 1e-9));
   }
 }

@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <cstdio>
 
 #include "sim_core/material.hpp"
 
@@ -25,6 +26,11 @@ TEST_CASE("pair coefficients reproduce report Table 3", "[material]") {
     const PairCoefficients c = pair_coefficients(kGranite, r1, sphere_mass_kg(kGranite, r1),
                                                  kGranite, r2, sphere_mass_kg(kGranite, r2), 0.07);
     INFO("pair " << r.d1_mm << " mm & " << r.d2_mm << " mm");
+    std::printf(
+        "Table 3 %g & %g mm: k_n %.4g (%.3g), k_t %.4g (%.3g), eta_n %.4g (%.3g), eta_t %.4g "
+        "(%.3g)\n",
+        r.d1_mm, r.d2_mm, c.normal_stiffness, r.kn, c.tangential_stiffness, r.kt, c.normal_damping,
+        r.eta_n, c.tangential_damping, r.eta_t);
     // 0.5 % covers rounding to 3 significant figures except 1.02e9 (printed from 1.0192e9,
     // itself within 0.1 %); every value is checked at 0.5 %.
     CHECK(within(c.normal_stiffness, r.kn, 0.005));
@@ -39,6 +45,10 @@ TEST_CASE("pair coefficients reproduce the memo's two-sphere example", "[materia
   const double r = 0.005, m = sphere_mass_kg(kGranite, r);
   CHECK(within(m, 1.388e-3, 0.001));
   const PairCoefficients c = pair_coefficients(kGranite, r, m, kGranite, r, m, 0.07);
+  std::printf(
+      "memo two spheres: k_n %.4g (9.89e8), k_t %.4g (1.36e9), gamma_n %.4g (57.98), gamma_t %.4g "
+      "(68.00)\n",
+      c.normal_stiffness, c.tangential_stiffness, c.normal_damping, c.tangential_damping);
   CHECK(within(c.normal_stiffness, 9.89e8, 0.005));
   CHECK(within(c.tangential_stiffness, 1.36e9, 0.005));
   CHECK(within(c.normal_damping, 57.98, 0.005));
