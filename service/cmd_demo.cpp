@@ -13,7 +13,7 @@ namespace wetbase::service {
 // 150 mm DCP cylinder, let them settle by the report's criterion, and print what was measured.
 int demo_command(const std::vector<std::string>& raw) {
   Args args(raw);
-  std::string particles_text = "3000", threads_text = "2";
+  std::string particles_text = "2000", threads_text = "2";
   bool json_out = false;
   std::uint32_t particles = 0;
   int threads = 0;
@@ -33,7 +33,7 @@ int demo_command(const std::vector<std::string>& raw) {
   }
   try {
     sim::SceneDef scene =
-        sim::loose_cylinder_scene(sim::mono10_mixture(), particles, 0.075, 7, 0.3);
+        sim::loose_cylinder_scene(sim::mono10_mixture(), particles, 0.075, 7, 0.35);
     scene.threads = threads;
     sim::World world(scene);
     std::fprintf(stderr,

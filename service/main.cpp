@@ -18,8 +18,9 @@ Commands:
   bench [--scene dense-bed] [--steps N] [--threads T] [--json] [--cache-dir DIR]
         [--particles N] [--settle-cap S]
         Time N steps of a named benchmark scene (particle-steps per second). The settled bed
-        is built once (settling capped at S s simulated, default 0.6) and cached in DIR.
-  demo [--particles N] [--threads T] [--json]
+        is built once (falling capped at S s simulated, default 0.25, relaxing at 0.4 S)
+        and cached in DIR.
+  demo [--particles 2000] [--threads 2] [--json]
         Drop and settle a few thousand granite spheres in a cylinder; print what was measured.
 
 Options:

@@ -60,7 +60,7 @@ std::uint64_t scene_key(const World& w) {
     mix(&p.radius_m, sizeof p.radius_m);
   }
   mix(&w.model().scene.container.cylinder_radius_m, sizeof(double));
-  const std::string tag = std::string("dense-bed-protocol-1 ") + kVersion;
+  const std::string tag = std::string("dense-bed-protocol-2 ") + kVersion;
   mix(tag.data(), tag.size());
   return h;
 }
@@ -84,6 +84,9 @@ SettledBed settle_dense_bed(World& world, const std::string& cache_dir,
   SceneDef fast = world.model().scene;
   fast.gravity_m_per_s2 = {0.0, 0.0, -3.0 * 9.81};
   fast.damping_alpha = 0.3;
+  // 2 us while falling: 0.4 of the Rayleigh time of the smallest sphere and about 10 steps per
+  // Hertz collision at the 4.5 m/s impacts of a 3 g fall (velocity Verlet needs > 2).
+  fast.time_step_s = 2e-6;
   World falling(fast);
   const auto run_phase = [&](World& w, double cap_s, const char* label) {
     SettleMonitor monitor;

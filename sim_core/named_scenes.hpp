@@ -21,9 +21,10 @@ SceneDef loose_cylinder_scene(const std::vector<SizeClass>& mixture, std::uint32
 inline constexpr std::uint32_t kDenseBedParticles = 14662;
 SceneDef dense_bed_scene(std::uint32_t count = kDenseBedParticles, int threads = 1);
 
-// Settles the dense bed once (accelerated protocol: 3 g and alpha 0.3 while falling, then the
-// real gravity and alpha until the report's criterion holds) and caches it as a checkpoint in
-// cache_dir, keyed by everything that made it. Returns the world at the settled state.
+// Settles the dense bed once (accelerated protocol: 3 g, alpha 0.3 and dt 2 us while falling,
+// then the real gravity, alpha and step until the report's criterion holds or the cap) and
+// caches it as a checkpoint in cache_dir, keyed by everything that made it. Returns the world
+// at the settled state.
 struct SettledBed {
   std::string checkpoint_path;
   bool from_cache = false;
@@ -32,8 +33,8 @@ struct SettledBed {
 };
 // fall_cap_s and relax_cap_s cap the simulated time of the two phases.
 SettledBed settle_dense_bed(World& world, const std::string& cache_dir,
-                            void (*progress)(const char*) = nullptr, double fall_cap_s = 0.6,
-                            double relax_cap_s = 0.3);
+                            void (*progress)(const char*) = nullptr, double fall_cap_s = 0.25,
+                            double relax_cap_s = 0.1);
 
 // Cache directory: $WETBASE_CACHE_DIR, else $XDG_CACHE_HOME/wetbase, else ~/.cache/wetbase.
 std::string default_cache_dir();
