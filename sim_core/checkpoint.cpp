@@ -1,10 +1,8 @@
 // Checkpoint file layout (little-endian, as written by x86-64 / aarch64):
 //   char[16] magic "WETBASE-CKPT\0\0\0\0", u32 format version, string engine version,
-//   u64 particle count, u64 body count, f64 time, u64 step, string rng state,
-//   per-particle arrays (position, velocity, spin, force, torque, floor / cylinder / body
-//   histories, radius and material for verification), bodies (z, vz, contact force, load, held),
-//   neighbour list (first, second, history, incidence, positions at build, listed gap, builds),
-//   u64 trailer = FNV-1a hash of everything before it.
+//   u64 particle count, u64 body count, then the state (with the radii and materials that
+//   verify the scene) in the order of transfer() below, then a u64 trailer = FNV-1a hash of
+//   everything before it.
 // The file is written to PATH.tmp and renamed, so a crash never leaves a torn checkpoint.
 #include <cstdio>
 #include <cstring>
@@ -21,6 +19,8 @@ namespace {
 constexpr char kMagic[16] = "WETBASE-CKPT";
 constexpr std::uint32_t kFormatVersion = 1;
 
+// Writer and Reader share one interface, so transfer() below lists the state's fields once
+// for both directions and a saved field can never be missing from the load.
 class Writer {
  public:
   void bytes(const void* p, std::size_t n) {
@@ -31,14 +31,20 @@ class Writer {
   void pod(const T& v) {
     bytes(&v, sizeof v);
   }
+  void flag(const bool& v) { pod<std::uint8_t>(v ? 1 : 0); }
   template <class T>
-  void vec(const std::vector<T>& v) {
+  void vec(const std::vector<T>& v, std::size_t = SIZE_MAX) {
     pod<std::uint64_t>(v.size());
     bytes(v.data(), v.size() * sizeof(T));
   }
   void str(const std::string& s) {
     pod<std::uint64_t>(s.size());
     bytes(s.data(), s.size());
+  }
+  void rng(const std::mt19937_64& r) {
+    std::ostringstream text;
+    text << r;
+    str(text.str());
   }
   const std::vector<char>& buffer() const { return buffer_; }
 
@@ -57,11 +63,17 @@ class Reader {
     offset_ += n;
   }
   template <class T>
+  void pod(T& v) {
+    bytes(&v, sizeof v);
+  }
+  template <class T>
   T pod() {
     T v;
     bytes(&v, sizeof v);
     return v;
   }
+  void flag(bool& v) { v = pod<std::uint8_t>() != 0; }
+  // `expected` (when given) is the only length accepted.
   template <class T>
   void vec(std::vector<T>& v, std::size_t expected = SIZE_MAX) {
     const auto n = pod<std::uint64_t>();
@@ -72,15 +84,21 @@ class Reader {
     v.resize(n);
     bytes(v.data(), n * sizeof(T));
   }
-  std::string str() {
+  void str(std::string& s) {
     const auto n = pod<std::uint64_t>();
     if (n > data_.size() - offset_)
       fail("truncated file");
-    std::string s(n, '\0');
+    s.assign(n, '\0');
     bytes(s.data(), n);
-    return s;
   }
-  std::size_t offset() const { return offset_; }
+  void rng(std::mt19937_64& r) {
+    std::string text;
+    str(text);
+    std::istringstream in(text);
+    in >> r;
+    if (!in)
+      fail("bad random-number state");
+  }
   [[noreturn]] void fail(const std::string& why) const {
     throw std::runtime_error("checkpoint " + path_ + ": " + why);
   }
@@ -90,6 +108,43 @@ class Reader {
   std::size_t offset_ = 0;
   std::string path_;
 };
+
+// Every field of the state, in file order, with the particles' radii and materials (checked
+// against the scene on load). StateT is `const State` when writing.
+template <class Io, class StateT, class Radii, class Materials>
+void transfer(Io& io, StateT& s, std::size_t n, Radii& radius, Materials& material) {
+  io.pod(s.time_s);
+  io.pod(s.step);
+  io.rng(s.rng);
+  io.vec(s.position_m, n);
+  io.vec(s.velocity_m_per_s, n);
+  io.vec(s.angular_velocity_rad_per_s, n);
+  io.vec(s.force_N, n);
+  io.vec(s.torque_N_m, n);
+  io.vec(s.floor_tangential_overlap_m, n);
+  io.vec(s.cylinder_tangential_overlap_m, n);
+  for (auto& history : s.body_tangential_overlap_m) {
+    io.vec(history, n);
+  }
+  io.vec(radius, n);
+  io.vec(material, n);
+  for (auto& b : s.bodies) {
+    io.pod(b.z_m);
+    io.pod(b.velocity_z_m_per_s);
+    io.pod(b.contact_force_z_N);
+    io.pod(b.load_N);
+    io.flag(b.held);
+  }
+  auto& nl = s.neighbors;
+  io.vec(nl.first);
+  io.vec(nl.second, nl.first.size());
+  io.vec(nl.tangential_overlap_m, nl.first.size());
+  io.vec(nl.incidence_offset, n + 1);
+  io.vec(nl.incidence, 2 * nl.first.size());
+  io.vec(nl.position_at_build_m, n);
+  io.pod(nl.listed_gap_m);
+  io.pod(nl.build_count);
+}
 
 std::uint64_t fnv1a(const char* p, std::size_t n) {
   std::uint64_t h = 1469598103934665603ull;
@@ -103,45 +158,13 @@ std::uint64_t fnv1a(const char* p, std::size_t n) {
 }  // namespace
 
 void World::save_checkpoint(const std::string& path) const {
-  const State& s = state_;
   Writer w;
   w.bytes(kMagic, sizeof kMagic);
   w.pod(kFormatVersion);
   w.str(kVersion);
   w.pod<std::uint64_t>(particle_count());
-  w.pod<std::uint64_t>(s.bodies.size());
-  w.pod(s.time_s);
-  w.pod(s.step);
-  std::ostringstream rng;
-  rng << s.rng;
-  w.str(rng.str());
-  w.vec(s.position_m);
-  w.vec(s.velocity_m_per_s);
-  w.vec(s.angular_velocity_rad_per_s);
-  w.vec(s.force_N);
-  w.vec(s.torque_N_m);
-  w.vec(s.floor_tangential_overlap_m);
-  w.vec(s.cylinder_tangential_overlap_m);
-  for (const auto& h : s.body_tangential_overlap_m)
-    w.vec(h);
-  w.vec(model_.radius_m);
-  w.vec(model_.material);
-  for (const BodyState& b : s.bodies) {
-    w.pod(b.z_m);
-    w.pod(b.velocity_z_m_per_s);
-    w.pod(b.contact_force_z_N);
-    w.pod(b.load_N);
-    w.pod<std::uint8_t>(b.held ? 1 : 0);
-  }
-  const NeighborList& nl = s.neighbors;
-  w.vec(nl.first);
-  w.vec(nl.second);
-  w.vec(nl.tangential_overlap_m);
-  w.vec(nl.incidence_offset);
-  w.vec(nl.incidence);
-  w.vec(nl.position_at_build_m);
-  w.pod(nl.listed_gap_m);
-  w.pod(nl.build_count);
+  w.pod<std::uint64_t>(state_.bodies.size());
+  transfer(w, state_, particle_count(), model_.radius_m, model_.material);
   const std::uint64_t trailer = fnv1a(w.buffer().data(), w.buffer().size());
   w.pod(trailer);
 
@@ -181,7 +204,8 @@ void World::load_checkpoint(const std::string& path) {
     r.fail("format version " + std::to_string(version) + ", this build reads " +
            std::to_string(kFormatVersion));
   }
-  r.str();  // engine version, informational
+  std::string engine_version;
+  r.str(engine_version);  // informational
   const auto n = r.pod<std::uint64_t>();
   const auto bodies = r.pod<std::uint64_t>();
   if (n != particle_count()) {
@@ -192,45 +216,14 @@ void World::load_checkpoint(const std::string& path) {
     r.fail("holds " + std::to_string(bodies) + " bodies, the scene " +
            std::to_string(state_.bodies.size()));
   }
-  State s = state_;
-  s.time_s = r.pod<double>();
-  s.step = r.pod<std::uint64_t>();
-  std::istringstream rng(r.str());
-  rng >> s.rng;
-  r.vec(s.position_m, n);
-  r.vec(s.velocity_m_per_s, n);
-  r.vec(s.angular_velocity_rad_per_s, n);
-  r.vec(s.force_N, n);
-  r.vec(s.torque_N_m, n);
-  r.vec(s.floor_tangential_overlap_m, n);
-  r.vec(s.cylinder_tangential_overlap_m, n);
-  for (auto& h : s.body_tangential_overlap_m)
-    r.vec(h, n);
   std::vector<double> radius;
   std::vector<std::uint32_t> material;
-  r.vec(radius, n);
-  r.vec(material, n);
+  State s = state_;  // filled completely before it replaces the current state
+  transfer(r, s, n, radius, material);
   if (radius != model_.radius_m || material != model_.material) {
     r.fail("particle radii or materials differ from the scene's");
   }
-  for (BodyState& b : s.bodies) {
-    b.z_m = r.pod<double>();
-    b.velocity_z_m_per_s = r.pod<double>();
-    b.contact_force_z_N = r.pod<double>();
-    b.load_N = r.pod<double>();
-    b.held = r.pod<std::uint8_t>() != 0;
-  }
   NeighborList& nl = s.neighbors;
-  r.vec(nl.first);
-  r.vec(nl.second);
-  r.vec(nl.tangential_overlap_m, nl.first.size());
-  if (nl.second.size() != nl.first.size())
-    r.fail("neighbour list arrays differ in length");
-  r.vec(nl.incidence_offset, n + 1);
-  r.vec(nl.incidence, 2 * nl.first.size());
-  r.vec(nl.position_at_build_m, n);
-  nl.listed_gap_m = r.pod<double>();
-  nl.build_count = r.pod<std::uint64_t>();
   for (std::size_t k = 0; k < nl.first.size(); ++k) {
     if (nl.first[k] >= n || nl.second[k] >= n)
       r.fail("neighbour index out of range");

@@ -75,9 +75,15 @@ SettledBed settle_dense_bed(World& world, const std::string& cache_dir,
                 static_cast<unsigned long long>(scene_key(world)), fall_cap_s, relax_cap_s);
   out.checkpoint_path = cache_dir + name;
   if (std::filesystem::exists(out.checkpoint_path)) {
-    world.load_checkpoint(out.checkpoint_path);
-    out.from_cache = true;
-    return out;
+    try {
+      world.load_checkpoint(out.checkpoint_path);
+      out.from_cache = true;
+      return out;
+    } catch (const std::runtime_error& e) {
+      // A cache from another build or a damaged file: rebuild it rather than fail.
+      if (progress)
+        progress((std::string("cached bed refused, rebuilding: ") + e.what()).c_str());
+    }
   }
   const auto start = std::chrono::steady_clock::now();
   // Accelerated fall: stronger gravity and damping; only the final packing matters.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 namespace wetbase::sim {
 
@@ -99,19 +100,37 @@ ProfileHit cone_rod_closest(const ConeRodProfile& p, MeridianPoint q) {
   return best;
 }
 
+// A point in the body's cylindrical frame: distance rho from the axis and the radial unit
+// vector (ex, ey). Empty when the point lies outside the bounding cylinder (z_lo..z_hi, reach),
+// which is the cheap test that lets distant particles skip the body.
+struct AxialFrame {
+  double rho, ex, ey;
+};
+
+std::optional<AxialFrame> axial_frame(const BodyDef& b, const Vec3& p, double z_lo, double z_hi,
+                                      double reach) {
+  if (p.z < z_lo || p.z > z_hi)
+    return std::nullopt;
+  const double dx = p.x - b.center_x_m, dy = p.y - b.center_y_m;
+  const double rho_sq = dx * dx + dy * dy;
+  if (rho_sq > reach * reach)
+    return std::nullopt;
+  const double rho = std::sqrt(rho_sq);
+  if (rho == 0.0)
+    return AxialFrame{0.0, 1.0, 0.0};
+  return AxialFrame{rho, dx / rho, dy / rho};
+}
+
 SurfaceContact disc_contact(const BodyDef& b, double bottom_z, const Vec3& center, double radius_m,
                             double range_m) {
   const double top_z = bottom_z + b.thickness_m;
+  const double margin = radius_m + range_m;
   SurfaceContact s;
-  if (center.z < bottom_z - radius_m - range_m || center.z > top_z + radius_m + range_m)
+  const auto frame =
+      axial_frame(b, center, bottom_z - margin, top_z + margin, b.outer_radius_m + margin);
+  if (!frame)
     return s;
-  const double dx = center.x - b.center_x_m, dy = center.y - b.center_y_m;
-  const double rho_sq = dx * dx + dy * dy;
-  const double reach = b.outer_radius_m + radius_m + range_m;
-  if (rho_sq > reach * reach)
-    return s;
-  const double rho = std::sqrt(rho_sq);
-  const double ex = rho > 0.0 ? dx / rho : 1.0, ey = rho > 0.0 ? dy / rho : 0.0;
+  const auto [rho, ex, ey] = *frame;
 
   const double rho_c = std::clamp(rho, b.inner_radius_m, b.outer_radius_m);
   const double z_c = std::clamp(center.z, bottom_z, top_z);
@@ -144,16 +163,13 @@ SurfaceContact cone_rod_contact(const BodyDef& b, double tip_z, const Vec3& cent
                                 double range_m) {
   SurfaceContact s;
   const ConeRodProfile p = cone_rod_profile(b);
+  const double margin = radius_m + range_m;
+  const auto frame =
+      axial_frame(b, center, tip_z - margin, tip_z + p.top_h + margin, b.rod_radius_m + margin);
+  if (!frame)
+    return s;
+  const auto [rho, ex, ey] = *frame;
   const double h = center.z - tip_z;
-  if (h < -radius_m - range_m || h > p.top_h + radius_m + range_m)
-    return s;
-  const double dx = center.x - b.center_x_m, dy = center.y - b.center_y_m;
-  const double rho_sq = dx * dx + dy * dy;
-  const double reach = b.rod_radius_m + radius_m + range_m;
-  if (rho_sq > reach * reach)
-    return s;
-  const double rho = std::sqrt(rho_sq);
-  const double ex = rho > 0.0 ? dx / rho : 1.0, ey = rho > 0.0 ? dy / rho : 0.0;
 
   const ProfileHit hit = cone_rod_closest(p, {rho, h});
   const double dr = hit.point.rho - rho, dh = hit.point.h - h;
