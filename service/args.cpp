@@ -1,4 +1,5 @@
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -46,10 +47,20 @@ double parse_number(const std::string& option, const std::string& text, double l
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
   if (text.empty() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi) {
-    throw std::invalid_argument(option + " must be a number in [" + std::to_string(lo) + ", " +
-                                std::to_string(hi) + "] (got '" + text + "')");
+    char range[64];
+    std::snprintf(range, sizeof range, "[%g, %g]", lo, hi);
+    throw std::invalid_argument(option + " must be a number in " + range + " (got '" + text + "')");
   }
   return v;
+}
+
+long long parse_count(const std::string& option, const std::string& text, long long lo,
+                      long long hi) {
+  const double v = parse_number(option, text, static_cast<double>(lo), static_cast<double>(hi));
+  if (std::floor(v) != v) {
+    throw std::invalid_argument(option + " must be a whole number (got '" + text + "')");
+  }
+  return static_cast<long long>(v);
 }
 
 }  // namespace wetbase::service

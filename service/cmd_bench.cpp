@@ -39,10 +39,11 @@ int bench_command(const std::vector<std::string>& raw) {
     if (scene_name != "dense-bed") {
       throw std::invalid_argument("--scene must be one of: dense-bed (got '" + scene_name + "')");
     }
-    steps = static_cast<std::uint64_t>(parse_number("--steps", steps_text, 1, 1e9));
-    threads = static_cast<int>(parse_number("--threads", threads_text, 1, 256));
+    steps = static_cast<std::uint64_t>(parse_count("--steps", steps_text, 1, 1000000000));
+    threads = static_cast<int>(parse_count("--threads", threads_text, 1, 256));
     if (!particles_text.empty()) {
-      particles = static_cast<std::uint32_t>(parse_number("--particles", particles_text, 10, 2e6));
+      particles =
+          static_cast<std::uint32_t>(parse_count("--particles", particles_text, 10, 2000000));
     }
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr,

@@ -23,8 +23,8 @@ int demo_command(const std::vector<std::string>& raw) {
     args.value("--threads", threads_text);
     if (!args.positional().empty())
       throw std::invalid_argument("unexpected argument");
-    particles = static_cast<std::uint32_t>(parse_number("--particles", particles_text, 10, 1e6));
-    threads = static_cast<int>(parse_number("--threads", threads_text, 1, 256));
+    particles = static_cast<std::uint32_t>(parse_count("--particles", particles_text, 10, 1000000));
+    threads = static_cast<int>(parse_count("--threads", threads_text, 1, 256));
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr,
                  "wetbase demo: %s\nusage: wetbase demo [--particles N] [--threads T] [--json]\n",

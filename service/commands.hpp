@@ -28,5 +28,8 @@ class Args {
 
 // Parses a number argument; throws std::invalid_argument naming the option and range.
 double parse_number(const std::string& option, const std::string& text, double lo, double hi);
+// Same for a whole number (counts, threads): a fraction is an error, not truncated.
+long long parse_count(const std::string& option, const std::string& text, long long lo,
+                      long long hi);
 
 }  // namespace wetbase::service

@@ -27,8 +27,6 @@ class ObjectReader {
     if (!j_.is_object())
       throw InputError(path_.empty() ? "(document)" : path_, "must be an object");
   }
-  ~ObjectReader() = default;
-
   std::string field(const std::string& key) const {
     return path_.empty() ? key : path_ + "." + key;
   }

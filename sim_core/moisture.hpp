@@ -63,10 +63,8 @@ struct SuctionMoisture {
 // Benchmark-only build (cmake -DWETBASE_DRY_ONLY=ON): no moisture law compiled in, to show
 // that the dry kernel is as fast with the moisture laws present (docs/performance.md).
 using MoistureLaw = std::variant<NoMoisture>;
-inline constexpr bool kMoistureLawsCompiled = false;
 #else
 using MoistureLaw = std::variant<NoMoisture, ExponentialMoisture, SuctionMoisture>;
-inline constexpr bool kMoistureLawsCompiled = true;
 #endif
 
 }  // namespace wetbase::sim

@@ -199,20 +199,6 @@ SurfaceContact body_contact(const BodyDef& body, double body_z_m, const Vec3& ce
   return {};
 }
 
-double body_bottom_offset_m(const BodyDef&) {
-  return 0.0;
-}
-
-double body_top_offset_m(const BodyDef& body) {
-  if (body.shape == BodyShape::kDisc)
-    return body.thickness_m;
-  return cone_rod_profile(body).top_h;
-}
-
-double body_outer_radius_m(const BodyDef& body) {
-  return body.shape == BodyShape::kDisc ? body.outer_radius_m : body.rod_radius_m;
-}
-
 double body_load_N(const BodyDef& body, double time_s) {
   const auto& pts = body.load;
   if (pts.empty() || time_s < pts.front().time_s || time_s > pts.back().time_s)

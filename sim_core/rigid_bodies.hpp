@@ -11,13 +11,6 @@ namespace wetbase::sim {
 SurfaceContact body_contact(const BodyDef& body, double body_z_m, const Vec3& center,
                             double radius_m, double range_m);
 
-// Height of the body's lowest and highest points relative to its reference height.
-double body_bottom_offset_m(const BodyDef& body);
-double body_top_offset_m(const BodyDef& body);
-
-// Outer radius of the body about its axis.
-double body_outer_radius_m(const BodyDef& body);
-
 // Downward load at time t from the piecewise-linear history (zero outside it).
 double body_load_N(const BodyDef& body, double time_s);
 

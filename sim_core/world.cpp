@@ -1,13 +1,8 @@
 #include "sim_core/world.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <numbers>
-#include <sstream>
 
 #include "sim_core/contact_hertz_mindlin.hpp"
 #include "sim_core/rigid_bodies.hpp"

@@ -154,3 +154,17 @@ TEST_CASE("a sliding sphere starts rolling at 5/7 of its speed", "[collision]") 
   // Rolling without slipping: v = omega r.
   CHECK(near_rel(w.state().angular_velocity_rad_per_s[0].y * r, mean_v, 0.02));
 }
+
+TEST_CASE("free fall conserves kinetic plus gravitational energy", "[collision]") {
+  SceneDef s = free_space_scene();
+  s.gravity_m_per_s2 = {0.0, 0.0, -9.81};
+  s.particles = {sphere({0, 0, 1.0}, 0.005, {0.3, 0, 0})};
+  World w(s);
+  const double e0 = w.kinetic_energy_J() + w.gravitational_energy_J();
+  w.run_until(0.2);
+  const double e1 = w.kinetic_energy_J() + w.gravitational_energy_J();
+  // Velocity Verlet is exact for a constant force up to round-off (~1e-16 per step, 1.3e5 steps).
+  CHECK(std::abs(e1 - e0) <= 1e-10 * std::abs(e0));
+  CHECK(w.state().position_m[0].z ==
+        Approx(1.0 - 0.5 * 9.81 * w.time_s() * w.time_s()).epsilon(1e-12));
+}
