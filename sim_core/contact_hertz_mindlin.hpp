@@ -32,9 +32,9 @@ struct ContactForce {
 // to the memo's formula to first order in dt, followed by the twist about n and restoring the
 // length, as the memo does with its (l*/l2) factor.
 // `tangential_overlap_m` is the contact's history slot, read and written.
-inline ContactForce hertz_mindlin_contact(const PairCoefficients& c, double friction,
-                                          const ContactKinematics& k, double moisture_force_N,
-                                          double dt_s, Vec3& tangential_overlap_m) {
+[[gnu::always_inline]] inline ContactForce hertz_mindlin_contact(
+    const PairCoefficients& c, double friction, const ContactKinematics& k, double moisture_force_N,
+    double dt_s, Vec3& tangential_overlap_m) {
   ContactForce out;
   if (k.overlap_m <= 0.0) {
     tangential_overlap_m = Vec3{};
