@@ -12,6 +12,7 @@ namespace wetbase::sim {
 //   force_N(overlap, r1, r2)   moisture force for overlap delta_n (> 0 touching, < 0 gap)
 //   max_range_m(max_radius)    largest gap at which any pair of the scene still attracts
 // Liquid bridges (Model I, chapter 5) will be a further member of MoistureLaw.
+// The laws act between particles only; contacts with walls and bodies are dry (docs/step.md).
 
 // Dry: no moisture force, no extra neighbour range.
 struct NoMoisture {
