@@ -19,7 +19,7 @@ int bench_command(const std::vector<std::string>& raw) {
   Args args(raw);
   std::string scene_name = "dense-bed", steps_text = "2000", threads_text = "1";
   std::string cache_dir = sim::default_cache_dir(), particles_text, settle_cap_text;
-  double settle_cap_s = 0.25;
+  double settle_cap_s = sim::kDenseBedFallCapS;
   bool json_out = false;
   std::uint64_t steps = 0;
   int threads = 1;
@@ -59,7 +59,7 @@ int bench_command(const std::vector<std::string>& raw) {
     std::fprintf(stderr, "bench: dense bed of %u particles (cache %s)\n", particles,
                  cache_dir.c_str());
     const sim::SettledBed bed =
-        sim::settle_dense_bed(world, cache_dir, progress_line, settle_cap_s, 0.4 * settle_cap_s);
+        sim::settle_dense_bed(world, cache_dir, progress_line, settle_cap_s);
     if (!bed.from_cache) {
       std::fprintf(stderr, "bench: settled in %.1f s wall (%.3f s simulated), cached at %s\n",
                    bed.settle_wall_s, bed.settle_simulated_s, bed.checkpoint_path.c_str());

@@ -26,9 +26,9 @@ int demo_command(const std::vector<std::string>& raw) {
     particles = static_cast<std::uint32_t>(parse_count("--particles", particles_text, 10, 1000000));
     threads = static_cast<int>(parse_count("--threads", threads_text, 1, 256));
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr,
-                 "wetbase demo: %s\nusage: wetbase demo [--particles N] [--threads T] [--json]\n",
-                 e.what());
+    std::fprintf(
+        stderr, "wetbase demo: %s\nusage: wetbase demo [--particles 2000] [--threads 2] [--json]\n",
+        e.what());
     return 2;
   }
   try {

@@ -68,7 +68,8 @@ std::uint64_t scene_key(const World& w) {
 }  // namespace
 
 SettledBed settle_dense_bed(World& world, const std::string& cache_dir,
-                            void (*progress)(const char*), double fall_cap_s, double relax_cap_s) {
+                            void (*progress)(const char*), double fall_cap_s) {
+  const double relax_cap_s = kDenseBedRelaxToFallCap * fall_cap_s;
   SettledBed out;
   char name[96];
   std::snprintf(name, sizeof name, "/dense-bed-%016llx-cap%g-%g.ckpt",

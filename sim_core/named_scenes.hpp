@@ -31,10 +31,13 @@ struct SettledBed {
   double settle_wall_s = 0.0;
   double settle_simulated_s = 0.0;
 };
-// fall_cap_s and relax_cap_s cap the simulated time of the two phases.
+// fall_cap_s caps the simulated time of the fall; the relaxation is capped at
+// kDenseBedRelaxToFallCap times that.
+inline constexpr double kDenseBedFallCapS = 0.25;
+inline constexpr double kDenseBedRelaxToFallCap = 0.4;
 SettledBed settle_dense_bed(World& world, const std::string& cache_dir,
-                            void (*progress)(const char*) = nullptr, double fall_cap_s = 0.25,
-                            double relax_cap_s = 0.1);
+                            void (*progress)(const char*) = nullptr,
+                            double fall_cap_s = kDenseBedFallCapS);
 
 // Cache directory: $WETBASE_CACHE_DIR, else $XDG_CACHE_HOME/wetbase, else ~/.cache/wetbase.
 std::string default_cache_dir();
