@@ -1,5 +1,6 @@
 add_library(wetbase_sim_core
   material.cpp
+  contact_batch.cpp
   neighbor_grid.cpp
   rigid_bodies.cpp
   time_step.cpp
@@ -14,3 +15,12 @@ add_library(wetbase_sim_core
 )
 target_include_directories(wetbase_sim_core PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(wetbase_sim_core PUBLIC OpenMP::OpenMP_CXX PRIVATE wetbase_warnings)
+# sqrt is the hot path of the contact kernel: without errno it is one instruction, with the
+# same IEEE result.
+# No contraction into fused multiply-add: the kernel's AVX2 / AVX-512 versions must round like
+# the portable one (bit-identical results on every machine).
+target_compile_options(wetbase_sim_core PRIVATE -fno-math-errno -ffp-contract=off)
+# The batched kernel computes both sides of its selects (a division or square root whose lane is
+# then discarded); telling the compiler that nothing traps lets it vectorise them. Floating-point
+# exceptions are never enabled in wetbase, and rounding is unchanged.
+set_source_files_properties(contact_batch.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)

@@ -239,13 +239,14 @@ void World::load_checkpoint(const std::string& path) {
   const std::size_t pairs = nl.first.size();
   nl.force_on_second_N.assign(pairs, Vec3{});
   nl.torque_on_first_N_m.assign(pairs, Vec3{});
-  nl.torque_on_second_N_m.assign(pairs, Vec3{});
   state_ = std::move(s);
   // A list built for another interaction range (different moisture law or skin) is rebuilt;
   // the history of the pairs it keeps is carried over as at any rebuild.
   rebuild_pending_ = state_.neighbors.listed_gap_m != model_.moisture_range_m + model_.skin_m;
   if (rebuild_pending_)
     rebuild_neighbors();
+  else
+    prepare_pair_pass();
 }
 
 }  // namespace wetbase::sim

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sim_core/material.hpp"
 #include "sim_core/vec3.hpp"
 
 namespace wetbase::sim {
@@ -11,19 +12,23 @@ namespace wetbase::sim {
 // the per-step pair forces. Built from a cell grid; a pair is listed while its surface gap is
 // below range + skin, and the list is rebuilt once any particle has moved half the skin.
 //
-// Forces are accumulated without atomics and independently of the thread count: the pair pass
-// writes each pair's force into its own slot, and the particle pass sums, for each particle,
-// the slots of its pairs in ascending pair order (the CSR `incidence` arrays). Hence the same
-// scene gives bit-identical results on any number of threads.
+// Forces are accumulated without atomics and independently of the thread count: every particle
+// sums gravity, then its pairs in ascending pair order, then its walls and bodies (see
+// World::compute_forces_with). Hence the same scene gives bit-identical results on any number
+// of threads.
 struct NeighborList {
   // Pair arrays, one entry per listed pair (shape: pair count).
   std::vector<std::uint32_t> first;
   std::vector<std::uint32_t> second;
   std::vector<Vec3> tangential_overlap_m;  // contact history; survives rebuilds for kept pairs
-  // Written by the pair pass each step (shape: pair count).
+  // Hertz-Mindlin coefficients of each pair, evaluated once per build by the World (they
+  // depend only on the pair's radii, masses and materials): the step then spends no square
+  // root or division on them.
+  std::vector<PairCoefficients> coefficients;
+  // Slots of the pairs whose particles belong to different threads' blocks, written by the
+  // pair pass each step (shape: pair count; only those pairs' entries are used).
   std::vector<Vec3> force_on_second_N;
   std::vector<Vec3> torque_on_first_N_m;
-  std::vector<Vec3> torque_on_second_N_m;
 
   // For particle p: pair entries incidence[incidence_offset[p] .. incidence_offset[p + 1]),
   // each a pair index with kSecondFlag set when p is the pair's second particle.

@@ -8,6 +8,9 @@
 #include <cmath>
 #include <cstdio>
 
+#include <omp.h>
+
+#include "sim_core/contact_batch.hpp"
 #include "sim_core/contact_hertz_mindlin.hpp"
 #include "sim_core/rigid_bodies.hpp"
 #include "sim_core/walls.hpp"
@@ -214,6 +217,12 @@ World::World(const SceneDef& scene) {
           mix_materials(scene.materials[a], scene.materials[b]);
     }
   }
+  m.wall_coefficients.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    m.wall_coefficients[i] =
+        pair_coefficients(m.pair(m.material[i], scene.container.material), m.radius_m[i],
+                          m.mass_kg[i], kInfinite, kInfinite, scene.damping_alpha);
+  }
   m.stable_step = stable_time_step(scene);
   m.time_step_s = scene.time_step_s > 0 ? scene.time_step_s : m.stable_step.time_step_s;
   // Velocity Verlet on a Hertz contact is unstable beyond about 0.6 t_c, i.e. about 12 times
@@ -287,11 +296,76 @@ void World::set_moisture(const MoistureLaw& law) {
 void World::rebuild_neighbors() {
   build_neighbor_list(state_.position_m, model_.radius_m, model_.moisture_range_m + model_.skin_m,
                       state_.neighbors);
+  prepare_pair_pass();
   rebuild_pending_ = false;
 }
 
 void World::compute_forces() {
   std::visit([this](const auto& law) { compute_forces_with(law); }, model_.scene.moisture);
+}
+
+void World::prepare_pair_pass() {
+  const Model& m = model_;
+  NeighborList& nl = state_.neighbors;
+  const std::size_t pairs = nl.size();
+  const std::size_t n = m.radius_m.size();
+  nl.coefficients.resize(pairs);
+  for (std::size_t k = 0; k < pairs; ++k) {
+    const std::uint32_t i = nl.first[k], j = nl.second[k];
+    nl.coefficients[k] =
+        pair_coefficients(m.pair(m.material[i], m.material[j]), m.radius_m[i], m.mass_kg[i],
+                          m.radius_m[j], m.mass_kg[j], m.scene.damping_alpha);
+  }
+
+  // Blocks of consecutive particles with about equal work (own pairs plus one per particle for
+  // its walls and integration).
+  PairPartition& p = partition_;
+  const std::size_t blocks = static_cast<std::size_t>(m.scene.threads);
+  p.first_offset.assign(n + 1, 0);
+  for (std::size_t k = 0; k < pairs; ++k)
+    ++p.first_offset[nl.first[k] + 1];
+  for (std::size_t i = 0; i < n; ++i)
+    p.first_offset[i + 1] += p.first_offset[i];
+  const double total = static_cast<double>(pairs + n);
+  p.block_begin.assign(blocks + 1, static_cast<std::uint32_t>(n));
+  p.block_begin[0] = 0;
+  {
+    std::size_t b = 1;
+    for (std::size_t i = 0; i < n && b < blocks; ++i) {
+      const double done = static_cast<double>(p.first_offset[i] + i);
+      while (b < blocks && done >= total * static_cast<double>(b) / static_cast<double>(blocks))
+        p.block_begin[b++] = static_cast<std::uint32_t>(i);
+    }
+  }
+  p.cross_begin.assign(n, 0);
+  p.incoming.assign(blocks, {});
+  p.own.assign(blocks, {});
+  const auto append = [](PairPartition::Ranges& r, std::uint32_t begin, std::uint32_t end) {
+    if (begin == end)
+      return;
+    if (!r.empty() && r.back().second == begin)
+      r.back().second = end;
+    else
+      r.push_back({begin, end});
+  };
+  std::size_t block_of_second = 0;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const std::uint32_t end_particle = p.block_begin[b + 1];
+    for (std::uint32_t i = p.block_begin[b]; i < end_particle; ++i) {
+      std::uint32_t k = p.first_offset[i];
+      const std::uint32_t k_end = p.first_offset[i + 1];
+      while (k < k_end && nl.second[k] < end_particle)  // sorted by second within i
+        ++k;
+      p.cross_begin[i] = k;
+      append(p.own[b], p.first_offset[i], k);
+      for (; k < k_end; ++k) {
+        block_of_second = b + 1;
+        while (p.block_begin[block_of_second + 1] <= nl.second[k])
+          ++block_of_second;
+        append(p.incoming[block_of_second], k, k + 1);
+      }
+    }
+  }
 }
 
 template <class Moisture>
@@ -306,86 +380,94 @@ void World::compute_forces_with(const Moisture& law) {
   const auto& x = s.position_m;
   const auto& v = s.velocity_m_per_s;
   const auto& w = s.angular_velocity_rad_per_s;
-  const std::int64_t pairs = static_cast<std::int64_t>(nl.size());
   const double range = Moisture::kActive ? m.moisture_range_m : 0.0;
 
-  // Pass 1: every listed pair writes its own force slot (no two iterations share memory).
-#pragma omp parallel for schedule(static) num_threads(m.scene.threads)
-  for (std::int64_t k = 0; k < pairs; ++k) {
-    const std::uint32_t i = nl.first[k];
-    const std::uint32_t j = nl.second[k];
-    const double ri = m.radius_m[i], rj = m.radius_m[j];
-    const Vec3 delta = x[j] - x[i];
-    const double dist_sq = norm_sq(delta);
-    const double reach = ri + rj + range;
-    if (dist_sq >= reach * reach || dist_sq == 0.0) {
-      nl.force_on_second_N[k] = Vec3{};
-      nl.torque_on_first_N_m[k] = Vec3{};
-      nl.torque_on_second_N_m[k] = Vec3{};
-      nl.tangential_overlap_m[k] = Vec3{};
-      continue;
+  // The pairs of `ranges` in batches of the vectorised kernel, in the ranges' order. A pair out
+  // of range gets its history cleared; every other pair's contribution goes to
+  // emit(k, force on second, torque on first, torque on second).
+  const auto evaluate_pairs = [&](const PairPartition::Ranges& ranges, ContactBatch& batch,
+                                  const auto& emit) {
+    std::size_t range_index = 0;
+    std::size_t k = ranges.empty() ? 0 : ranges[0].first;
+    while (range_index < ranges.size()) {
+      std::size_t lanes = 0;
+      for (; range_index < ranges.size() && lanes < ContactBatch::kCapacity;
+           k = ++k < ranges[range_index].second
+                   ? k
+                   : (++range_index < ranges.size() ? ranges[range_index].first : k)) {
+        const std::uint32_t i = nl.first[k];
+        const std::uint32_t j = nl.second[k];
+        const double ri = m.radius_m[i], rj = m.radius_m[j];
+        const Vec3 delta = x[j] - x[i];
+        const double dist_sq = norm_sq(delta);
+        const double reach = ri + rj + range;
+        const PairCoefficients& c = nl.coefficients[k];
+        const Vec3 history = nl.tangential_overlap_m[k];
+        batch.pair[lanes] = static_cast<unsigned>(k);
+        batch.delta_x[lanes] = delta.x;
+        batch.delta_y[lanes] = delta.y;
+        batch.delta_z[lanes] = delta.z;
+        batch.radius_first_m[lanes] = ri;
+        batch.radius_second_m[lanes] = rj;
+        batch.velocity_first_x[lanes] = v[i].x;
+        batch.velocity_first_y[lanes] = v[i].y;
+        batch.velocity_first_z[lanes] = v[i].z;
+        batch.velocity_second_x[lanes] = v[j].x;
+        batch.velocity_second_y[lanes] = v[j].y;
+        batch.velocity_second_z[lanes] = v[j].z;
+        batch.spin_first_x[lanes] = w[i].x;
+        batch.spin_first_y[lanes] = w[i].y;
+        batch.spin_first_z[lanes] = w[i].z;
+        batch.spin_second_x[lanes] = w[j].x;
+        batch.spin_second_y[lanes] = w[j].y;
+        batch.spin_second_z[lanes] = w[j].z;
+        batch.normal_stiffness[lanes] = c.normal_stiffness;
+        batch.tangential_stiffness[lanes] = c.tangential_stiffness;
+        batch.normal_damping[lanes] = c.normal_damping;
+        batch.tangential_damping[lanes] = c.tangential_damping;
+        batch.history_x[lanes] = history.x;
+        batch.history_y[lanes] = history.y;
+        batch.history_z[lanes] = history.z;
+        // Written whether in range or not, without a branch (its outcome is unpredictable): a
+        // pair out of range leaves its history cleared and its lane to the next pair; the
+        // lanes in range get their history back from the kernel.
+        nl.tangential_overlap_m[k] = Vec3{};
+        lanes += (dist_sq < reach * reach && dist_sq != 0.0) ? 1 : 0;
+      }
+      contact_geometry_batch(batch, lanes);
+      for (std::size_t l = 0; l < lanes; ++l) {
+        batch.moisture_force_N[l] =
+            Moisture::kActive
+                ? law.force_N(batch.overlap_m[l], batch.radius_first_m[l], batch.radius_second_m[l])
+                : 0.0;
+      }
+      hertz_mindlin_batch(batch, lanes, mu, dt);
+      for (std::size_t l = 0; l < lanes; ++l) {
+        const std::size_t pk = batch.pair[l];
+        nl.tangential_overlap_m[pk] = {batch.history_x[l], batch.history_y[l], batch.history_z[l]};
+        emit(pk, Vec3{batch.force_x[l], batch.force_y[l], batch.force_z[l]},
+             Vec3{batch.torque_first_x[l], batch.torque_first_y[l], batch.torque_first_z[l]},
+             Vec3{batch.torque_second_x[l], batch.torque_second_y[l], batch.torque_second_z[l]});
+      }
     }
-    const double dist = std::sqrt(dist_sq);
-    const Vec3 n = (1.0 / dist) * delta;
-    const double overlap = ri + rj - dist;
-    const double moisture_force = law.force_N(overlap, ri, rj);
-    if (overlap <= 0.0) {
-      nl.force_on_second_N[k] = (-moisture_force) * n;
-      nl.torque_on_first_N_m[k] = Vec3{};
-      nl.torque_on_second_N_m[k] = Vec3{};
-      nl.tangential_overlap_m[k] = Vec3{};
-      continue;
-    }
-    const PairCoefficients c = pair_coefficients(m.pair(m.material[i], m.material[j]), ri,
-                                                 m.mass_kg[i], rj, m.mass_kg[j], alpha);
-    const Vec3 lever_i = (ri - 0.5 * overlap) * n;     // x_c - x_i
-    const Vec3 lever_j = (-(rj - 0.5 * overlap)) * n;  // x_c - x_j
-    ContactKinematics kin;
-    kin.normal = n;
-    kin.overlap_m = overlap;
-    kin.relative_velocity_m_per_s = (v[j] + cross(w[j], lever_j)) - (v[i] + cross(w[i], lever_i));
-    kin.normal_spin_rad_per_s = 0.5 * dot(w[i] + w[j], n);
-    const ContactForce f =
-        hertz_mindlin_contact(c, mu, kin, moisture_force, dt, nl.tangential_overlap_m[k]);
-    nl.force_on_second_N[k] = f.normal_N * n + f.tangential_N;
-    nl.torque_on_first_N_m[k] = cross(lever_i, -f.tangential_N);
-    nl.torque_on_second_N_m[k] = cross(lever_j, f.tangential_N);
-  }
+  };
 
-  // Pass 2: each particle sums its pair slots in ascending pair order, then adds gravity and
-  // its own container and body contacts (their history slots belong to the particle).
-  const std::int64_t n = static_cast<std::int64_t>(m.radius_m.size());
   const ContainerDef& box = m.scene.container;
   const std::size_t body_count = m.scene.bodies.size();
   const Vec3 g = m.scene.gravity_m_per_s2;
-#pragma omp parallel for schedule(static) num_threads(m.scene.threads)
-  for (std::int64_t ii = 0; ii < n; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    Vec3 force = m.mass_kg[i] * g;
-    Vec3 torque;
-    for (std::uint32_t e = nl.incidence_offset[i]; e < nl.incidence_offset[i + 1]; ++e) {
-      const std::uint32_t entry = nl.incidence[e];
-      const std::uint32_t k = entry & ~NeighborList::kSecondFlag;
-      if (entry & NeighborList::kSecondFlag) {
-        force += nl.force_on_second_N[k];
-        torque += nl.torque_on_second_N_m[k];
-      } else {
-        force -= nl.force_on_second_N[k];
-        torque += nl.torque_on_first_N_m[k];
-      }
-    }
+
+  // Container and body contacts of particle i, added to (force, torque) after its pairs; their
+  // history slots belong to the particle.
+  const auto add_surface_contacts = [&](std::size_t i, Vec3& force, Vec3& torque) {
     const double r = m.radius_m[i];
     // Contact of particle i (body 1) with a rigid surface (body 2) moving at surface_velocity.
-    const auto surface = [&](const SurfaceContact& sc, std::uint32_t surface_material,
+    const auto surface = [&](const SurfaceContact& sc, const PairCoefficients& c,
                              const Vec3& surface_velocity, double friction,
                              Vec3& history) -> double {
       if (sc.overlap_m <= 0.0) {
         history = Vec3{};
         return 0.0;
       }
-      const PairCoefficients c =
-          pair_coefficients(m.pair(m.material[i], surface_material), r, m.mass_kg[i],
-                            sc.surface_radius_m, kInfinite, alpha);
       const Vec3 lever = (r - 0.5 * sc.overlap_m) * sc.normal;
       ContactKinematics kin;
       kin.normal = sc.normal;
@@ -399,22 +481,104 @@ void World::compute_forces_with(const Moisture& law) {
       return on_surface.z;
     };
     if (box.has_floor) {
-      surface(floor_contact(box, x[i], r), box.material, Vec3{}, mu_wall,
+      surface(floor_contact(box, x[i], r), m.wall_coefficients[i], Vec3{}, mu_wall,
               s.floor_tangential_overlap_m[i]);
     }
     if (box.has_cylinder) {
-      surface(cylinder_contact(box, x[i], r), box.material, Vec3{}, mu_wall,
-              s.cylinder_tangential_overlap_m[i]);
+      // Most particles are far from the wall: a test without the square root first, with a
+      // margin so that it never disagrees with cylinder_contact's own overlap test.
+      const double dx = x[i].x - box.center_x_m, dy = x[i].y - box.center_y_m;
+      const double clear = box.cylinder_radius_m - r;
+      if (clear > 0.0 && dx * dx + dy * dy < (1.0 - 1e-9) * clear * clear) {
+        s.cylinder_tangential_overlap_m[i] = Vec3{};
+      } else {
+        surface(cylinder_contact(box, x[i], r), m.wall_coefficients[i], Vec3{}, mu_wall,
+                s.cylinder_tangential_overlap_m[i]);
+      }
     }
     for (std::size_t b = 0; b < body_count; ++b) {
       const BodyDef& def = m.scene.bodies[b];
       const BodyState& bs = s.bodies[b];
       const SurfaceContact sc = body_contact(def, bs.z_m, x[i], r, 0.0);
-      s.body_force_scratch_N[b][i] = surface(sc, def.material, {0.0, 0.0, bs.velocity_z_m_per_s},
-                                             mu_wall, s.body_tangential_overlap_m[b][i]);
+      double on_body = 0.0;
+      if (sc.overlap_m > 0.0) {
+        const PairCoefficients c =
+            pair_coefficients(m.pair(m.material[i], def.material), r, m.mass_kg[i],
+                              sc.surface_radius_m, kInfinite, alpha);
+        on_body = surface(sc, c, {0.0, 0.0, bs.velocity_z_m_per_s}, mu_wall,
+                          s.body_tangential_overlap_m[b][i]);
+      } else {
+        s.body_tangential_overlap_m[b][i] = Vec3{};
+      }
+      s.body_force_scratch_N[b][i] = on_body;
     }
-    s.force_N[i] = force;
-    s.torque_N_m[i] = torque;
+  };
+
+  // Every particle's sum runs in the same order whatever the thread count: gravity, then its
+  // pairs in ascending pair order, then its container and body contacts. So one thread and many
+  // give bit-identical results.
+  // Phase 1, each block: gravity; its incoming cross pairs (the second particle's share added,
+  // the first's left in the pair's slot); its own pairs, added to both particles.
+  // Phase 2, each block, after all of phase 1: the slots of its particles' cross pairs, then
+  // their walls and bodies. Every particle's sum runs gravity, pairs in ascending pair order,
+  // surfaces, whatever the number of blocks: one thread and many give bit-identical results.
+  const PairPartition& part = partition_;
+  const std::size_t blocks = part.own.size();
+  if (batches_.size() < blocks)
+    batches_.resize(blocks);
+  const auto phase_one = [&](std::size_t b) {
+    for (std::uint32_t i = part.block_begin[b]; i < part.block_begin[b + 1]; ++i) {
+      s.force_N[i] = m.mass_kg[i] * g;
+      s.torque_N_m[i] = Vec3{};
+    }
+    evaluate_pairs(part.incoming[b], batches_[b],
+                   [&](std::size_t k, const Vec3& on_second, const Vec3& torque_first,
+                       const Vec3& torque_second) {
+                     const std::uint32_t j = nl.second[k];
+                     s.force_N[j] += on_second;
+                     s.torque_N_m[j] += torque_second;
+                     nl.force_on_second_N[k] = on_second;
+                     nl.torque_on_first_N_m[k] = torque_first;
+                   });
+    evaluate_pairs(part.own[b], batches_[b],
+                   [&](std::size_t k, const Vec3& on_second, const Vec3& torque_first,
+                       const Vec3& torque_second) {
+                     const std::uint32_t i = nl.first[k], j = nl.second[k];
+                     s.force_N[i] -= on_second;
+                     s.torque_N_m[i] += torque_first;
+                     s.force_N[j] += on_second;
+                     s.torque_N_m[j] += torque_second;
+                   });
+  };
+  const auto phase_two = [&](std::size_t b) {
+    for (std::uint32_t i = part.block_begin[b]; i < part.block_begin[b + 1]; ++i) {
+      // A cross pair out of range this step left no slot: it contributes nothing.
+      for (std::uint32_t k = part.cross_begin[i]; k < part.first_offset[i + 1]; ++k) {
+        const std::uint32_t j = nl.second[k];
+        const double reach = m.radius_m[i] + m.radius_m[j] + range;
+        const double dist_sq = norm_sq(x[j] - x[i]);
+        if (dist_sq < reach * reach && dist_sq != 0.0) {
+          s.force_N[i] -= nl.force_on_second_N[k];
+          s.torque_N_m[i] += nl.torque_on_first_N_m[k];
+        }
+      }
+      add_surface_contacts(i, s.force_N[i], s.torque_N_m[i]);
+    }
+  };
+  if (blocks == 1) {
+    phase_one(0);
+    phase_two(0);
+  } else {
+#pragma omp parallel num_threads(static_cast <int>(blocks))
+    {
+      const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+      const std::size_t team = static_cast<std::size_t>(omp_get_num_threads());
+      for (std::size_t b = t; b < blocks; b += team)
+        phase_one(b);
+#pragma omp barrier
+      for (std::size_t b = t; b < blocks; b += team)
+        phase_two(b);
+    }
   }
 
   // Body forces: fixed-order sums, so independent of the thread count.

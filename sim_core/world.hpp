@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "sim_core/contact_batch.hpp"
 #include "sim_core/material.hpp"
 #include "sim_core/neighbor_grid.hpp"
 #include "sim_core/scene.hpp"
@@ -46,6 +47,9 @@ struct Model {
   std::vector<double> inv_mass_per_kg;
   std::vector<double> inv_inertia_per_kg_m2;  // solid sphere, I = 2/5 m r^2
   std::vector<std::uint32_t> material;
+  // Coefficients of each particle against the container's floor and cylinder (flat surfaces
+  // of the container material, memo eq 17), evaluated once.
+  std::vector<PairCoefficients> wall_coefficients;
 
   // Material pairs, row-major (shape: materials x materials).
   std::vector<MaterialPair> material_pairs;
@@ -170,9 +174,28 @@ class World {
   template <class Moisture>
   void compute_forces_with(const Moisture& law);
   void rebuild_neighbors();
+  // Derives from a new neighbour list what the pair pass needs: the per-pair coefficients and
+  // the split of the work among threads.
+  void prepare_pair_pass();
 
   Model model_;
   State state_;
+  // How the pair pass splits among threads (derived from the neighbour list, not state).
+  // Block b owns particles [block_begin[b], block_begin[b + 1]) and the pairs whose first
+  // particle it owns. A pair whose second particle lies in a later block ("cross" pair) is
+  // evaluated by the second particle's block, before its own pairs, and leaves the first
+  // particle's share in a slot that the first's block adds after its own pairs: every
+  // particle thus still sums its pairs in ascending pair order.
+  struct PairPartition {
+    std::vector<std::uint32_t> block_begin;
+    std::vector<std::uint32_t> first_offset;  // pairs of first particle i: [i], [i + 1])
+    std::vector<std::uint32_t> cross_begin;   // first cross pair of particle i (as first)
+    using Ranges = std::vector<std::pair<std::uint32_t, std::uint32_t>>;  // [begin, end)
+    std::vector<Ranges> incoming;  // per block: cross pairs whose second particle it owns
+    std::vector<Ranges> own;       // per block: its pairs that are not cross pairs
+  };
+  PairPartition partition_;
+  std::vector<ContactBatch> batches_;  // kernel scratch, one per thread
   Health health_;
   bool rebuild_pending_ = false;
 };

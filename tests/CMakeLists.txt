@@ -3,6 +3,7 @@ add_executable(wetbase_tests
   sim_core/test_material.cpp
   sim_core/test_collision.cpp
   sim_core/test_contact_memo.cpp
+  sim_core/test_contact_batch.cpp
   sim_core/test_moisture.cpp
   sim_core/test_geometry.cpp
   sim_core/test_determinism.cpp

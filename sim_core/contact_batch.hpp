@@ -1,0 +1,53 @@
+#pragma once
+
+#include <cstddef>
+
+namespace wetbase::sim {
+
+// A batch of particle pairs in structure-of-arrays form, for the vectorised contact kernels.
+// The pair pass gathers up to kCapacity listed pairs that are within range (lane l), then
+//   contact_geometry_batch  normal, overlap, contact-point levers, relative velocity, spin;
+//   (the moisture law, scalar, fills moisture_force_N from the overlaps);
+//   hertz_mindlin_batch     Hertz-Mindlin force with tangential history, and the torques;
+// and the pair pass scatters the results in ascending pair order. Both kernels perform the
+// same IEEE operations, in the same order, as the scalar path (World's pair formulas and
+// hertz_mindlin_contact in contact_hertz_mindlin.hpp), with branches turned into selects, so
+// batched and scalar evaluation give bit-identical forces, histories and state hashes
+// (tests/sim_core/test_contact_batch.cpp).
+struct alignas(64) ContactBatch {
+  static constexpr std::size_t kCapacity = 64;  // 64 lanes x 48 arrays = 24 KiB, within L1
+
+  unsigned pair[kCapacity];  // listed pair index of each lane (where the results go)
+
+  // Gathered inputs (particle i = the pair's first, j = its second).
+  double delta_x[kCapacity], delta_y[kCapacity], delta_z[kCapacity];  // x_j - x_i
+  double radius_first_m[kCapacity], radius_second_m[kCapacity];
+  double velocity_first_x[kCapacity], velocity_first_y[kCapacity], velocity_first_z[kCapacity];
+  double velocity_second_x[kCapacity], velocity_second_y[kCapacity], velocity_second_z[kCapacity];
+  double spin_first_x[kCapacity], spin_first_y[kCapacity], spin_first_z[kCapacity];
+  double spin_second_x[kCapacity], spin_second_y[kCapacity], spin_second_z[kCapacity];
+  double normal_stiffness[kCapacity], tangential_stiffness[kCapacity];
+  double normal_damping[kCapacity], tangential_damping[kCapacity];
+  // Tangential history: read, and replaced by the updated history.
+  double history_x[kCapacity], history_y[kCapacity], history_z[kCapacity];
+
+  // Geometry (contact_geometry_batch).
+  double normal_x[kCapacity], normal_y[kCapacity], normal_z[kCapacity];        // unit, i -> j
+  double overlap_m[kCapacity];                                                 // delta_n
+  double lever_first_m[kCapacity], lever_second_m[kCapacity];                  // x_c - x along n
+  double velocity_x[kCapacity], velocity_y[kCapacity], velocity_z[kCapacity];  // at x_c, j - i
+  double normal_spin_rad_per_s[kCapacity];
+  double moisture_force_N[kCapacity];  // filled by the caller (0 when dry)
+
+  // Results (hertz_mindlin_batch).
+  double force_x[kCapacity], force_y[kCapacity], force_z[kCapacity];  // on j; i gets -force
+  double torque_first_x[kCapacity], torque_first_y[kCapacity], torque_first_z[kCapacity];
+  double torque_second_x[kCapacity], torque_second_y[kCapacity], torque_second_z[kCapacity];
+};
+
+// Lanes [0, count). Compiled for several instruction sets (SSE2, AVX2, AVX-512), chosen at run
+// time; none contracts into fused multiply-add, so every version rounds as the scalar path.
+void contact_geometry_batch(ContactBatch& batch, std::size_t count);
+void hertz_mindlin_batch(ContactBatch& batch, std::size_t count, double friction, double dt_s);
+
+}  // namespace wetbase::sim

@@ -1,0 +1,156 @@
+// The vectorised contact kernels (contact_batch.cpp) against the scalar path they replace in the
+// pair pass: the Vec3 pair geometry and hertz_mindlin_contact (still the kernel of wall and body
+// contacts). Equality is bitwise: the batch performs the same IEEE operations in the same order,
+// and the state hashes and golden numbers of the engine rest on that.
+#include <catch2/catch.hpp>
+#include <cstring>
+#include <random>
+
+#include "sim_core/contact_batch.hpp"
+#include "sim_core/contact_hertz_mindlin.hpp"
+#include "tests/sim_core/fixtures.hpp"
+
+using namespace wetbase::test;
+
+namespace {
+
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+struct PairInput {
+  Vec3 xi, xj, vi, vj, wi, wj, history;
+  double ri, rj, moisture;
+};
+
+// What the pair pass computed per pair before the batch (World::compute_forces_with at
+// 618ba80): the Vec3 formulas, then the scalar kernel.
+struct ScalarResult {
+  Vec3 force_on_second, torque_first, torque_second, history;
+};
+ScalarResult scalar_pair(const PairInput& p, const PairCoefficients& c, double mu, double dt) {
+  const Vec3 delta = p.xj - p.xi;
+  const double dist = std::sqrt(norm_sq(delta));
+  const Vec3 n = (1.0 / dist) * delta;
+  const double overlap = p.ri + p.rj - dist;
+  ScalarResult out;
+  out.history = p.history;
+  if (overlap <= 0.0) {
+    out.force_on_second = (-p.moisture) * n;
+    out.history = Vec3{};
+    return out;
+  }
+  const Vec3 lever_i = (p.ri - 0.5 * overlap) * n;
+  const Vec3 lever_j = (-(p.rj - 0.5 * overlap)) * n;
+  ContactKinematics kin;
+  kin.normal = n;
+  kin.overlap_m = overlap;
+  kin.relative_velocity_m_per_s = (p.vj + cross(p.wj, lever_j)) - (p.vi + cross(p.wi, lever_i));
+  kin.normal_spin_rad_per_s = 0.5 * dot(p.wi + p.wj, n);
+  const ContactForce f = hertz_mindlin_contact(c, mu, kin, p.moisture, dt, out.history);
+  out.force_on_second = f.normal_N * n + f.tangential_N;
+  out.torque_first = cross(lever_i, -f.tangential_N);
+  out.torque_second = cross(lever_j, f.tangential_N);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("batched contact kernels equal the scalar kernel bit for bit", "[contact][batch]") {
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const auto vec = [&](double scale) {
+    return Vec3{scale * unit(rng), scale * unit(rng), scale * unit(rng)};
+  };
+  const double dt = 1e-6, mu = 0.4;
+  const PairCoefficients c =
+      pair_coefficients(kGranite, 0.006, sphere_mass_kg(kGranite, 0.006), kGranite, 0.004,
+                        sphere_mass_kg(kGranite, 0.004), 0.07);
+  int touching = 0, gaps = 0, slipping = 0, fresh = 0;
+  for (int round = 0; round < 40; ++round) {
+    ContactBatch batch;
+    std::vector<PairInput> inputs;
+    const std::size_t lanes = round % 2 ? ContactBatch::kCapacity : 1 + round % 37;
+    for (std::size_t l = 0; l < lanes; ++l) {
+      PairInput p;
+      p.ri = 0.006;
+      p.rj = 0.004;
+      p.xi = vec(0.05);
+      // Overlaps from -0.5 mm (a gap) to 0.2 mm, in a random direction.
+      const Vec3 dir = vec(1.0);
+      const double gap = 1e-4 * (5.0 * unit(rng) - 3.0);
+      p.xj = p.xi + ((p.ri + p.rj + gap) / norm(dir)) * dir;
+      p.vi = vec(0.5);
+      p.vj = vec(0.5);
+      p.wi = vec(50.0);
+      p.wj = vec(50.0);
+      // Histories: none (a new contact), small (sticking) and large (sliding at once).
+      const int kind = static_cast<int>(l % 3);
+      p.history = kind == 0 ? Vec3{} : vec(kind == 1 ? 1e-7 : 1e-4);
+      p.moisture = l % 4 == 0 ? 0.0 : 0.05 * (1.0 + unit(rng));
+      inputs.push_back(p);
+      batch.delta_x[l] = p.xj.x - p.xi.x;
+      batch.delta_y[l] = p.xj.y - p.xi.y;
+      batch.delta_z[l] = p.xj.z - p.xi.z;
+      batch.radius_first_m[l] = p.ri;
+      batch.radius_second_m[l] = p.rj;
+      batch.velocity_first_x[l] = p.vi.x;
+      batch.velocity_first_y[l] = p.vi.y;
+      batch.velocity_first_z[l] = p.vi.z;
+      batch.velocity_second_x[l] = p.vj.x;
+      batch.velocity_second_y[l] = p.vj.y;
+      batch.velocity_second_z[l] = p.vj.z;
+      batch.spin_first_x[l] = p.wi.x;
+      batch.spin_first_y[l] = p.wi.y;
+      batch.spin_first_z[l] = p.wi.z;
+      batch.spin_second_x[l] = p.wj.x;
+      batch.spin_second_y[l] = p.wj.y;
+      batch.spin_second_z[l] = p.wj.z;
+      batch.normal_stiffness[l] = c.normal_stiffness;
+      batch.tangential_stiffness[l] = c.tangential_stiffness;
+      batch.normal_damping[l] = c.normal_damping;
+      batch.tangential_damping[l] = c.tangential_damping;
+      batch.history_x[l] = p.history.x;
+      batch.history_y[l] = p.history.y;
+      batch.history_z[l] = p.history.z;
+    }
+    contact_geometry_batch(batch, lanes);
+    for (std::size_t l = 0; l < lanes; ++l)
+      batch.moisture_force_N[l] = inputs[l].moisture;
+    hertz_mindlin_batch(batch, lanes, mu, dt);
+    for (std::size_t l = 0; l < lanes; ++l) {
+      const ScalarResult want = scalar_pair(inputs[l], c, mu, dt);
+      INFO("round " << round << " lane " << l << " overlap " << batch.overlap_m[l]);
+      const Vec3 force{batch.force_x[l], batch.force_y[l], batch.force_z[l]};
+      const Vec3 t1{batch.torque_first_x[l], batch.torque_first_y[l], batch.torque_first_z[l]};
+      const Vec3 t2{batch.torque_second_x[l], batch.torque_second_y[l], batch.torque_second_z[l]};
+      const Vec3 h{batch.history_x[l], batch.history_y[l], batch.history_z[l]};
+      const auto check = [](const Vec3& got, const Vec3& expected) {
+        CHECK(same_bits(got.x, expected.x));
+        CHECK(same_bits(got.y, expected.y));
+        CHECK(same_bits(got.z, expected.z));
+      };
+      check(force, want.force_on_second);
+      check(t1, want.torque_first);
+      check(t2, want.torque_second);
+      check(h, want.history);
+      if (batch.overlap_m[l] > 0.0) {
+        ++touching;
+        // Sliding: the stored spring alone sits on the Coulomb cap.
+        const double fn = dot(force, Vec3{batch.normal_x[l], batch.normal_y[l], batch.normal_z[l]});
+        const Vec3 ft = force - fn * Vec3{batch.normal_x[l], batch.normal_y[l], batch.normal_z[l]};
+        if (fn > 0.0 && norm(ft) > (1.0 - 1e-9) * mu * fn)
+          ++slipping;
+        if (inputs[l].history.x == 0.0)
+          ++fresh;
+      } else {
+        ++gaps;
+      }
+    }
+  }
+  // Every branch of the kernel was exercised.
+  CHECK(touching > 200);
+  CHECK(gaps > 200);
+  CHECK(slipping > 50);
+  CHECK(fresh > 50);
+}
