@@ -236,9 +236,6 @@ void World::load_checkpoint(const std::string& path) {
     if ((e & ~NeighborList::kSecondFlag) >= nl.first.size())
       r.fail("incidence out of range");
   }
-  const std::size_t pairs = nl.first.size();
-  nl.force_on_second_N.assign(pairs, Vec3{});
-  nl.torque_on_first_N_m.assign(pairs, Vec3{});
   state_ = std::move(s);
   // A list built for another interaction range (different moisture law or skin) is rebuilt;
   // the history of the pairs it keeps is carried over as at any rebuild.

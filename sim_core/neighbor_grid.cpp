@@ -139,8 +139,6 @@ void build_neighbor_list(const std::vector<Vec3>& position_m, const std::vector<
   list.second = std::move(new_second);
   list.tangential_overlap_m = std::move(new_history);
   const std::size_t pairs = list.first.size();
-  list.force_on_second_N.assign(pairs, Vec3{});
-  list.torque_on_first_N_m.assign(pairs, Vec3{});
 
   // Incidence CSR; pair indices arrive in ascending order for every particle.
   list.incidence_offset.assign(n + 1, 0);

@@ -25,11 +25,6 @@ struct NeighborList {
   // depend only on the pair's radii, masses and materials): the step then spends no square
   // root or division on them.
   std::vector<PairCoefficients> coefficients;
-  // Slots of the pairs whose particles belong to different threads' blocks, written by the
-  // pair pass each step (shape: pair count; only those pairs' entries are used).
-  std::vector<Vec3> force_on_second_N;
-  std::vector<Vec3> torque_on_first_N_m;
-
   // For particle p: pair entries incidence[incidence_offset[p] .. incidence_offset[p + 1]),
   // each a pair index with kSecondFlag set when p is the pair's second particle.
   static constexpr std::uint32_t kSecondFlag = 0x80000000u;

@@ -317,8 +317,9 @@ void World::prepare_pair_pass() {
                           m.radius_m[j], m.mass_kg[j], m.scene.damping_alpha);
   }
 
-  // Blocks of consecutive particles with about equal work (own pairs plus one per particle for
-  // its walls and integration).
+  // Blocks of consecutive particles with about equal work: per particle one unit (walls and
+  // integration) plus its pairs, a cross pair counted for the block that evaluates it (the
+  // second particle's), found from a first split by own pairs alone.
   PairPartition& p = partition_;
   const std::size_t blocks = static_cast<std::size_t>(m.scene.threads);
   p.first_offset.assign(n + 1, 0);
@@ -326,29 +327,45 @@ void World::prepare_pair_pass() {
     ++p.first_offset[nl.first[k] + 1];
   for (std::size_t i = 0; i < n; ++i)
     p.first_offset[i + 1] += p.first_offset[i];
-  const double total = static_cast<double>(pairs + n);
-  p.block_begin.assign(blocks + 1, static_cast<std::uint32_t>(n));
-  p.block_begin[0] = 0;
-  {
+  std::vector<double> cost(n);
+  const auto split = [&] {
+    double total = 0.0;
+    for (double c : cost)
+      total += c;
+    p.block_begin.assign(blocks + 1, static_cast<std::uint32_t>(n));
+    p.block_begin[0] = 0;
+    double done = 0.0;
     std::size_t b = 1;
     for (std::size_t i = 0; i < n && b < blocks; ++i) {
-      const double done = static_cast<double>(p.first_offset[i] + i);
       while (b < blocks && done >= total * static_cast<double>(b) / static_cast<double>(blocks))
         p.block_begin[b++] = static_cast<std::uint32_t>(i);
+      done += cost[i];
     }
+  };
+  const auto block_of = [&](std::uint32_t particle) {
+    return static_cast<std::size_t>(
+        std::upper_bound(p.block_begin.begin(), p.block_begin.end(), particle) -
+        p.block_begin.begin() - 1);
+  };
+  for (std::size_t i = 0; i < n; ++i)
+    cost[i] = 1.0 + (p.first_offset[i + 1] - p.first_offset[i]);
+  split();
+  if (blocks > 1) {
+    for (std::size_t i = 0; i < n; ++i)
+      cost[i] = 1.0;
+    for (std::size_t k = 0; k < pairs; ++k) {
+      const bool cross = block_of(nl.first[k]) != block_of(nl.second[k]);
+      cost[cross ? nl.second[k] : nl.first[k]] += 1.0;
+    }
+    split();
   }
+
   p.cross_begin.assign(n, 0);
+  p.cross_slot_begin.assign(n, 0);
   p.incoming.assign(blocks, {});
   p.own.assign(blocks, {});
-  const auto append = [](PairPartition::Ranges& r, std::uint32_t begin, std::uint32_t end) {
-    if (begin == end)
-      return;
-    if (!r.empty() && r.back().second == begin)
-      r.back().second = end;
-    else
-      r.push_back({begin, end});
-  };
-  std::size_t block_of_second = 0;
+  p.cross_history_m.clear();
+  std::uint32_t slot = 0;
   for (std::size_t b = 0; b < blocks; ++b) {
     const std::uint32_t end_particle = p.block_begin[b + 1];
     for (std::uint32_t i = p.block_begin[b]; i < end_particle; ++i) {
@@ -357,14 +374,41 @@ void World::prepare_pair_pass() {
       while (k < k_end && nl.second[k] < end_particle)  // sorted by second within i
         ++k;
       p.cross_begin[i] = k;
-      append(p.own[b], p.first_offset[i], k);
-      for (; k < k_end; ++k) {
-        block_of_second = b + 1;
-        while (p.block_begin[block_of_second + 1] <= nl.second[k])
-          ++block_of_second;
-        append(p.incoming[block_of_second], k, k + 1);
+      p.cross_slot_begin[i] = slot;
+      if (k > p.first_offset[i]) {
+        if (!p.own[b].empty() && p.own[b].back().second == p.first_offset[i])
+          p.own[b].back().second = k;
+        else
+          p.own[b].push_back({p.first_offset[i], k});
+      }
+      for (; k < k_end; ++k, ++slot) {
+        p.incoming[block_of(nl.second[k])].push_back({k, slot});
+        p.cross_history_m.push_back(nl.tangential_overlap_m[k]);
       }
     }
+  }
+  p.cross_force_on_second_N.assign(slot, Vec3{});
+  p.cross_torque_on_first_N_m.assign(slot, Vec3{});
+
+  // The second phase (cross-pair slots, walls, bodies) touches only each particle's own sums,
+  // so it has its own split, balanced by its own work: about 15 instructions per particle, 20
+  // per cross pair and 100 per wall contact (a particle within a skin of a wall counts as one).
+  p.phase_two_begin = p.block_begin;
+  if (blocks > 1) {
+    const ContainerDef& box = m.scene.container;
+    const auto& x = state_.position_m;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r = m.radius_m[i] + m.skin_m;
+      const double dx = x[i].x - box.center_x_m, dy = x[i].y - box.center_y_m;
+      const bool near_floor = box.has_floor && x[i].z - box.floor_z_m < r;
+      const bool near_cylinder =
+          box.has_cylinder &&
+          dx * dx + dy * dy > (box.cylinder_radius_m - r) * (box.cylinder_radius_m - r);
+      cost[i] = 1.0 + 1.3 * (p.first_offset[i + 1] - p.cross_begin[i]) +
+                6.7 * ((near_floor ? 1 : 0) + (near_cylinder ? 1 : 0));
+    }
+    split();
+    std::swap(p.phase_two_begin, p.block_begin);
   }
 }
 
@@ -382,58 +426,16 @@ void World::compute_forces_with(const Moisture& law) {
   const auto& w = s.angular_velocity_rad_per_s;
   const double range = Moisture::kActive ? m.moisture_range_m : 0.0;
 
-  // The pairs of `ranges` in batches of the vectorised kernel, in the ranges' order. A pair out
-  // of range gets its history cleared; every other pair's contribution goes to
-  // emit(k, force on second, torque on first, torque on second).
-  const auto evaluate_pairs = [&](const PairPartition::Ranges& ranges, ContactBatch& batch,
+  // Pairs in batches of the vectorised kernel: for_each_pair(visit) calls visit(k, history,
+  // token) for each pair, in order, with the pair's history slot. A pair out of range gets its
+  // history cleared; every other pair's contribution goes, in the same order, to
+  // emit(k, token, force on second, torque on first, torque on second).
+  const auto evaluate_pairs = [&](const auto& for_each_pair, ContactBatch& batch,
                                   const auto& emit) {
-    std::size_t range_index = 0;
-    std::size_t k = ranges.empty() ? 0 : ranges[0].first;
-    while (range_index < ranges.size()) {
-      std::size_t lanes = 0;
-      for (; range_index < ranges.size() && lanes < ContactBatch::kCapacity;
-           k = ++k < ranges[range_index].second
-                   ? k
-                   : (++range_index < ranges.size() ? ranges[range_index].first : k)) {
-        const std::uint32_t i = nl.first[k];
-        const std::uint32_t j = nl.second[k];
-        const double ri = m.radius_m[i], rj = m.radius_m[j];
-        const Vec3 delta = x[j] - x[i];
-        const double dist_sq = norm_sq(delta);
-        const double reach = ri + rj + range;
-        const PairCoefficients& c = nl.coefficients[k];
-        const Vec3 history = nl.tangential_overlap_m[k];
-        batch.pair[lanes] = static_cast<unsigned>(k);
-        batch.delta_x[lanes] = delta.x;
-        batch.delta_y[lanes] = delta.y;
-        batch.delta_z[lanes] = delta.z;
-        batch.radius_first_m[lanes] = ri;
-        batch.radius_second_m[lanes] = rj;
-        batch.velocity_first_x[lanes] = v[i].x;
-        batch.velocity_first_y[lanes] = v[i].y;
-        batch.velocity_first_z[lanes] = v[i].z;
-        batch.velocity_second_x[lanes] = v[j].x;
-        batch.velocity_second_y[lanes] = v[j].y;
-        batch.velocity_second_z[lanes] = v[j].z;
-        batch.spin_first_x[lanes] = w[i].x;
-        batch.spin_first_y[lanes] = w[i].y;
-        batch.spin_first_z[lanes] = w[i].z;
-        batch.spin_second_x[lanes] = w[j].x;
-        batch.spin_second_y[lanes] = w[j].y;
-        batch.spin_second_z[lanes] = w[j].z;
-        batch.normal_stiffness[lanes] = c.normal_stiffness;
-        batch.tangential_stiffness[lanes] = c.tangential_stiffness;
-        batch.normal_damping[lanes] = c.normal_damping;
-        batch.tangential_damping[lanes] = c.tangential_damping;
-        batch.history_x[lanes] = history.x;
-        batch.history_y[lanes] = history.y;
-        batch.history_z[lanes] = history.z;
-        // Written whether in range or not, without a branch (its outcome is unpredictable): a
-        // pair out of range leaves its history cleared and its lane to the next pair; the
-        // lanes in range get their history back from the kernel.
-        nl.tangential_overlap_m[k] = Vec3{};
-        lanes += (dist_sq < reach * reach && dist_sq != 0.0) ? 1 : 0;
-      }
+    Vec3* history_of[ContactBatch::kCapacity];
+    std::uint32_t token_of[ContactBatch::kCapacity];
+    std::size_t lanes = 0;
+    const auto flush = [&] {
       contact_geometry_batch(batch, lanes);
       for (std::size_t l = 0; l < lanes; ++l) {
         batch.moisture_force_N[l] =
@@ -443,13 +445,58 @@ void World::compute_forces_with(const Moisture& law) {
       }
       hertz_mindlin_batch(batch, lanes, mu, dt);
       for (std::size_t l = 0; l < lanes; ++l) {
-        const std::size_t pk = batch.pair[l];
-        nl.tangential_overlap_m[pk] = {batch.history_x[l], batch.history_y[l], batch.history_z[l]};
-        emit(pk, Vec3{batch.force_x[l], batch.force_y[l], batch.force_z[l]},
+        *history_of[l] = {batch.history_x[l], batch.history_y[l], batch.history_z[l]};
+        emit(batch.pair[l], token_of[l], Vec3{batch.force_x[l], batch.force_y[l], batch.force_z[l]},
              Vec3{batch.torque_first_x[l], batch.torque_first_y[l], batch.torque_first_z[l]},
              Vec3{batch.torque_second_x[l], batch.torque_second_y[l], batch.torque_second_z[l]});
       }
-    }
+      lanes = 0;
+    };
+    for_each_pair([&](std::size_t k, Vec3& history_slot, std::uint32_t token) {
+      const std::uint32_t i = nl.first[k];
+      const std::uint32_t j = nl.second[k];
+      const double ri = m.radius_m[i], rj = m.radius_m[j];
+      const Vec3 delta = x[j] - x[i];
+      const double dist_sq = norm_sq(delta);
+      const double reach = ri + rj + range;
+      const PairCoefficients& c = nl.coefficients[k];
+      const Vec3 history = history_slot;
+      batch.pair[lanes] = static_cast<unsigned>(k);
+      batch.delta_x[lanes] = delta.x;
+      batch.delta_y[lanes] = delta.y;
+      batch.delta_z[lanes] = delta.z;
+      batch.radius_first_m[lanes] = ri;
+      batch.radius_second_m[lanes] = rj;
+      batch.velocity_first_x[lanes] = v[i].x;
+      batch.velocity_first_y[lanes] = v[i].y;
+      batch.velocity_first_z[lanes] = v[i].z;
+      batch.velocity_second_x[lanes] = v[j].x;
+      batch.velocity_second_y[lanes] = v[j].y;
+      batch.velocity_second_z[lanes] = v[j].z;
+      batch.spin_first_x[lanes] = w[i].x;
+      batch.spin_first_y[lanes] = w[i].y;
+      batch.spin_first_z[lanes] = w[i].z;
+      batch.spin_second_x[lanes] = w[j].x;
+      batch.spin_second_y[lanes] = w[j].y;
+      batch.spin_second_z[lanes] = w[j].z;
+      batch.normal_stiffness[lanes] = c.normal_stiffness;
+      batch.tangential_stiffness[lanes] = c.tangential_stiffness;
+      batch.normal_damping[lanes] = c.normal_damping;
+      batch.tangential_damping[lanes] = c.tangential_damping;
+      batch.history_x[lanes] = history.x;
+      batch.history_y[lanes] = history.y;
+      batch.history_z[lanes] = history.z;
+      history_of[lanes] = &history_slot;
+      token_of[lanes] = token;
+      // Written whether in range or not, without a branch (its outcome is unpredictable): a
+      // pair out of range leaves its history cleared and its lane to the next pair; the lanes
+      // in range get their history back from the kernel.
+      history_slot = Vec3{};
+      lanes += (dist_sq < reach * reach && dist_sq != 0.0) ? 1 : 0;
+      if (lanes == ContactBatch::kCapacity)
+        flush();
+    });
+    flush();
   };
 
   const ContainerDef& box = m.scene.container;
@@ -458,60 +505,101 @@ void World::compute_forces_with(const Moisture& law) {
 
   // Container and body contacts of particle i, added to (force, torque) after its pairs; their
   // history slots belong to the particle.
-  const auto add_surface_contacts = [&](std::size_t i, Vec3& force, Vec3& torque) {
-    const double r = m.radius_m[i];
+  // Container and body contacts of particles [begin, end), added after their pairs (floor,
+  // cylinder, then bodies, for each particle), in batches of the same kernel; the history
+  // slots belong to the particle.
+  const auto add_surface_contacts = [&](std::uint32_t begin, std::uint32_t end,
+                                        ContactBatch& batch) {
+    Vec3* history_of[ContactBatch::kCapacity];
+    std::size_t body_of[ContactBatch::kCapacity];
+    constexpr std::size_t kContainer = ~std::size_t{0};
+    std::size_t lanes = 0;
+    const auto flush = [&] {
+      hertz_mindlin_batch(batch, lanes, mu_wall, dt);
+      for (std::size_t l = 0; l < lanes; ++l) {
+        const std::uint32_t i = batch.pair[l];
+        const Vec3 on_surface{batch.force_x[l], batch.force_y[l], batch.force_z[l]};
+        s.force_N[i] -= on_surface;
+        s.torque_N_m[i] +=
+            Vec3{batch.torque_first_x[l], batch.torque_first_y[l], batch.torque_first_z[l]};
+        *history_of[l] = {batch.history_x[l], batch.history_y[l], batch.history_z[l]};
+        if (body_of[l] != kContainer)
+          s.body_force_scratch_N[body_of[l]][i] = on_surface.z;
+      }
+      lanes = 0;
+    };
     // Contact of particle i (body 1) with a rigid surface (body 2) moving at surface_velocity.
-    const auto surface = [&](const SurfaceContact& sc, const PairCoefficients& c,
-                             const Vec3& surface_velocity, double friction,
-                             Vec3& history) -> double {
+    const auto surface = [&](std::uint32_t i, const SurfaceContact& sc, const PairCoefficients& c,
+                             const Vec3& surface_velocity, Vec3& history, std::size_t body) {
       if (sc.overlap_m <= 0.0) {
         history = Vec3{};
-        return 0.0;
+        if (body != kContainer)
+          s.body_force_scratch_N[body][i] = 0.0;
+        return;
       }
-      const Vec3 lever = (r - 0.5 * sc.overlap_m) * sc.normal;
-      ContactKinematics kin;
-      kin.normal = sc.normal;
-      kin.overlap_m = sc.overlap_m;
-      kin.relative_velocity_m_per_s = surface_velocity - (v[i] + cross(w[i], lever));
-      kin.normal_spin_rad_per_s = 0.5 * dot(w[i], sc.normal);
-      const ContactForce f = hertz_mindlin_contact(c, friction, kin, 0.0, dt, history);
-      const Vec3 on_surface = f.normal_N * sc.normal + f.tangential_N;
-      force -= on_surface;
-      torque += cross(lever, -f.tangential_N);
-      return on_surface.z;
+      const double lever_length = m.radius_m[i] - 0.5 * sc.overlap_m;
+      const Vec3 lever = lever_length * sc.normal;
+      const Vec3 velocity = surface_velocity - (v[i] + cross(w[i], lever));
+      batch.pair[lanes] = i;
+      batch.normal_x[lanes] = sc.normal.x;
+      batch.normal_y[lanes] = sc.normal.y;
+      batch.normal_z[lanes] = sc.normal.z;
+      batch.overlap_m[lanes] = sc.overlap_m;
+      batch.lever_first_m[lanes] = lever_length;
+      batch.lever_second_m[lanes] = 0.0;
+      batch.velocity_x[lanes] = velocity.x;
+      batch.velocity_y[lanes] = velocity.y;
+      batch.velocity_z[lanes] = velocity.z;
+      batch.normal_spin_rad_per_s[lanes] = 0.5 * dot(w[i], sc.normal);
+      batch.moisture_force_N[lanes] = 0.0;
+      batch.normal_stiffness[lanes] = c.normal_stiffness;
+      batch.tangential_stiffness[lanes] = c.tangential_stiffness;
+      batch.normal_damping[lanes] = c.normal_damping;
+      batch.tangential_damping[lanes] = c.tangential_damping;
+      batch.history_x[lanes] = history.x;
+      batch.history_y[lanes] = history.y;
+      batch.history_z[lanes] = history.z;
+      history_of[lanes] = &history;
+      body_of[lanes] = body;
+      if (++lanes == ContactBatch::kCapacity)
+        flush();
     };
-    if (box.has_floor) {
-      surface(floor_contact(box, x[i], r), m.wall_coefficients[i], Vec3{}, mu_wall,
-              s.floor_tangential_overlap_m[i]);
-    }
-    if (box.has_cylinder) {
-      // Most particles are far from the wall: a test without the square root first, with a
-      // margin so that it never disagrees with cylinder_contact's own overlap test.
-      const double dx = x[i].x - box.center_x_m, dy = x[i].y - box.center_y_m;
-      const double clear = box.cylinder_radius_m - r;
-      if (clear > 0.0 && dx * dx + dy * dy < (1.0 - 1e-9) * clear * clear) {
-        s.cylinder_tangential_overlap_m[i] = Vec3{};
-      } else {
-        surface(cylinder_contact(box, x[i], r), m.wall_coefficients[i], Vec3{}, mu_wall,
-                s.cylinder_tangential_overlap_m[i]);
+    for (std::uint32_t i = begin; i < end; ++i) {
+      const double r = m.radius_m[i];
+      if (box.has_floor) {
+        const SurfaceContact sc = floor_contact(box, x[i], r);
+        if (sc.overlap_m > 0.0) {
+          surface(i, sc, m.wall_coefficients[i], Vec3{}, s.floor_tangential_overlap_m[i],
+                  kContainer);
+        } else {
+          s.floor_tangential_overlap_m[i] = Vec3{};
+        }
       }
-    }
-    for (std::size_t b = 0; b < body_count; ++b) {
-      const BodyDef& def = m.scene.bodies[b];
-      const BodyState& bs = s.bodies[b];
-      const SurfaceContact sc = body_contact(def, bs.z_m, x[i], r, 0.0);
-      double on_body = 0.0;
-      if (sc.overlap_m > 0.0) {
+      if (box.has_cylinder) {
+        // Most particles are far from the wall: a test without the square root first, with a
+        // margin so that it never disagrees with cylinder_contact's own overlap test.
+        const double dx = x[i].x - box.center_x_m, dy = x[i].y - box.center_y_m;
+        const double clear = box.cylinder_radius_m - r;
+        if (clear > 0.0 && dx * dx + dy * dy < (1.0 - 1e-9) * clear * clear) {
+          s.cylinder_tangential_overlap_m[i] = Vec3{};
+        } else {
+          surface(i, cylinder_contact(box, x[i], r), m.wall_coefficients[i], Vec3{},
+                  s.cylinder_tangential_overlap_m[i], kContainer);
+        }
+      }
+      for (std::size_t b = 0; b < body_count; ++b) {
+        const BodyDef& def = m.scene.bodies[b];
+        const BodyState& bs = s.bodies[b];
+        const SurfaceContact sc = body_contact(def, bs.z_m, x[i], r, 0.0);
         const PairCoefficients c =
-            pair_coefficients(m.pair(m.material[i], def.material), r, m.mass_kg[i],
-                              sc.surface_radius_m, kInfinite, alpha);
-        on_body = surface(sc, c, {0.0, 0.0, bs.velocity_z_m_per_s}, mu_wall,
-                          s.body_tangential_overlap_m[b][i]);
-      } else {
-        s.body_tangential_overlap_m[b][i] = Vec3{};
+            sc.overlap_m > 0.0
+                ? pair_coefficients(m.pair(m.material[i], def.material), r, m.mass_kg[i],
+                                    sc.surface_radius_m, kInfinite, alpha)
+                : PairCoefficients{};
+        surface(i, sc, c, {0.0, 0.0, bs.velocity_z_m_per_s}, s.body_tangential_overlap_m[b][i], b);
       }
-      s.body_force_scratch_N[b][i] = on_body;
     }
+    flush();
   };
 
   // Every particle's sum runs in the same order whatever the thread count: gravity, then its
@@ -526,44 +614,61 @@ void World::compute_forces_with(const Moisture& law) {
   const std::size_t blocks = part.own.size();
   if (batches_.size() < blocks)
     batches_.resize(blocks);
+  PairPartition& cross = partition_;
   const auto phase_one = [&](std::size_t b) {
     for (std::uint32_t i = part.block_begin[b]; i < part.block_begin[b + 1]; ++i) {
       s.force_N[i] = m.mass_kg[i] * g;
       s.torque_N_m[i] = Vec3{};
     }
-    evaluate_pairs(part.incoming[b], batches_[b],
-                   [&](std::size_t k, const Vec3& on_second, const Vec3& torque_first,
-                       const Vec3& torque_second) {
-                     const std::uint32_t j = nl.second[k];
-                     s.force_N[j] += on_second;
-                     s.torque_N_m[j] += torque_second;
-                     nl.force_on_second_N[k] = on_second;
-                     nl.torque_on_first_N_m[k] = torque_first;
-                   });
-    evaluate_pairs(part.own[b], batches_[b],
-                   [&](std::size_t k, const Vec3& on_second, const Vec3& torque_first,
-                       const Vec3& torque_second) {
-                     const std::uint32_t i = nl.first[k], j = nl.second[k];
-                     s.force_N[i] -= on_second;
-                     s.torque_N_m[i] += torque_first;
-                     s.force_N[j] += on_second;
-                     s.torque_N_m[j] += torque_second;
-                   });
+    // Incoming cross pairs keep their history and results in the partition's slots, so that
+    // no cache line is written by two threads.
+    evaluate_pairs(
+        [&](const auto& visit) {
+          for (const auto& [k, slot] : part.incoming[b])
+            visit(k, cross.cross_history_m[slot], slot);
+        },
+        batches_[b],
+        [&](std::size_t k, std::uint32_t slot, const Vec3& on_second, const Vec3& torque_first,
+            const Vec3& torque_second) {
+          const std::uint32_t j = nl.second[k];
+          s.force_N[j] += on_second;
+          s.torque_N_m[j] += torque_second;
+          cross.cross_force_on_second_N[slot] = on_second;
+          cross.cross_torque_on_first_N_m[slot] = torque_first;
+        });
+    evaluate_pairs(
+        [&](const auto& visit) {
+          for (const auto& [begin, end] : part.own[b]) {
+            for (std::uint32_t k = begin; k < end; ++k)
+              visit(k, nl.tangential_overlap_m[k], k);
+          }
+        },
+        batches_[b],
+        [&](std::size_t k, std::uint32_t, const Vec3& on_second, const Vec3& torque_first,
+            const Vec3& torque_second) {
+          const std::uint32_t i = nl.first[k], j = nl.second[k];
+          s.force_N[i] -= on_second;
+          s.torque_N_m[i] += torque_first;
+          s.force_N[j] += on_second;
+          s.torque_N_m[j] += torque_second;
+        });
   };
   const auto phase_two = [&](std::size_t b) {
-    for (std::uint32_t i = part.block_begin[b]; i < part.block_begin[b + 1]; ++i) {
-      // A cross pair out of range this step left no slot: it contributes nothing.
-      for (std::uint32_t k = part.cross_begin[i]; k < part.first_offset[i + 1]; ++k) {
+    for (std::uint32_t i = part.phase_two_begin[b]; i < part.phase_two_begin[b + 1]; ++i) {
+      std::uint32_t slot = part.cross_slot_begin[i];
+      for (std::uint32_t k = part.cross_begin[i]; k < part.first_offset[i + 1]; ++k, ++slot) {
+        nl.tangential_overlap_m[k] = cross.cross_history_m[slot];
+        // A cross pair out of range this step left no result: it contributes nothing.
         const std::uint32_t j = nl.second[k];
         const double reach = m.radius_m[i] + m.radius_m[j] + range;
         const double dist_sq = norm_sq(x[j] - x[i]);
         if (dist_sq < reach * reach && dist_sq != 0.0) {
-          s.force_N[i] -= nl.force_on_second_N[k];
-          s.torque_N_m[i] += nl.torque_on_first_N_m[k];
+          s.force_N[i] -= cross.cross_force_on_second_N[slot];
+          s.torque_N_m[i] += cross.cross_torque_on_first_N_m[slot];
         }
       }
-      add_surface_contacts(i, s.force_N[i], s.torque_N_m[i]);
     }
+    add_surface_contacts(part.phase_two_begin[b], part.phase_two_begin[b + 1], batches_[b]);
   };
   if (blocks == 1) {
     phase_one(0);

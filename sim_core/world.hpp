@@ -188,11 +188,18 @@ class World {
   // particle thus still sums its pairs in ascending pair order.
   struct PairPartition {
     std::vector<std::uint32_t> block_begin;
-    std::vector<std::uint32_t> first_offset;  // pairs of first particle i: [i], [i + 1])
-    std::vector<std::uint32_t> cross_begin;   // first cross pair of particle i (as first)
-    using Ranges = std::vector<std::pair<std::uint32_t, std::uint32_t>>;  // [begin, end)
-    std::vector<Ranges> incoming;  // per block: cross pairs whose second particle it owns
-    std::vector<Ranges> own;       // per block: its pairs that are not cross pairs
+    std::vector<std::uint32_t> phase_two_begin;   // the second phase's own split (see .cpp)
+    std::vector<std::uint32_t> first_offset;      // pairs of first particle i: [i], [i + 1])
+    std::vector<std::uint32_t> cross_begin;       // first cross pair of particle i (as first)
+    std::vector<std::uint32_t> cross_slot_begin;  // its slot in the cross arrays below
+    using Ranges = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+    std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> incoming;  // (pair, slot)
+    std::vector<Ranges> own;  // per block: [begin, end) of its pairs that are not cross pairs
+    // Per cross pair, in ascending pair order: its tangential history while the step runs
+    // (copied back into the list by the first particle's block) and its results.
+    std::vector<Vec3> cross_history_m;
+    std::vector<Vec3> cross_force_on_second_N;
+    std::vector<Vec3> cross_torque_on_first_N_m;
   };
   PairPartition partition_;
   std::vector<ContactBatch> batches_;  // kernel scratch, one per thread
