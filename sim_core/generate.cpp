@@ -112,6 +112,52 @@ double uniform01(std::mt19937_64& rng) {
 
 }  // namespace
 
+namespace {
+
+// Spreads the low 21 bits of v so that two zero bits follow each (Morton interleaving).
+std::uint64_t spread_bits(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+
+}  // namespace
+
+// Orders particles along a Morton (Z-order) curve of cells of edge cell_m, ties by the current
+// order. Neighbours then sit close together in memory, in the engine's particle arrays and its
+// pair list, and a contiguous range of particles is a compact region (the engine's threads
+// each take one). A drop compresses the column mostly vertically, so the settled bed keeps most
+// of that locality.
+void sort_spatially(std::vector<ParticleDef>& particles, double cell_m) {
+  if (particles.empty())
+    return;
+  Vec3 lo = particles.front().position_m;
+  for (const ParticleDef& p : particles) {
+    lo = {std::min(lo.x, p.position_m.x), std::min(lo.y, p.position_m.y),
+          std::min(lo.z, p.position_m.z)};
+  }
+  const auto cell = [&](double v, double origin) {
+    return static_cast<std::uint64_t>(std::max(0.0, std::floor((v - origin) / cell_m)));
+  };
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(particles.size());
+  for (std::uint32_t i = 0; i < particles.size(); ++i) {
+    const Vec3& x = particles[i].position_m;
+    keys[i] = {spread_bits(cell(x.x, lo.x)) | spread_bits(cell(x.y, lo.y)) << 1 |
+                   spread_bits(cell(x.z, lo.z)) << 2,
+               i};
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<ParticleDef> sorted;
+  sorted.reserve(particles.size());
+  for (const auto& [key, i] : keys)
+    sorted.push_back(particles[i]);
+  particles = std::move(sorted);
+}
+
 GeneratedParticles generate_in_cylinder(const GenerateDef& def, std::mt19937_64& rng) {
   if (def.classes.empty() || def.classes.size() > 5) {
     throw std::invalid_argument("classes: must list 1 to 5 size classes");
@@ -240,6 +286,7 @@ GeneratedParticles generate_in_cylinder(const GenerateDef& def, std::mt19937_64&
       }
     }
   }
+  sort_spatially(particles, cell);
   out.particles = std::move(particles);
   return out;
 }

@@ -70,6 +70,10 @@ struct GeneratedParticles {
 
 // Deterministic for a given definition and rng state. Throws std::invalid_argument naming the
 // offending field.
+// The particles come out in spatial (Morton) order; see sort_spatially.
 GeneratedParticles generate_in_cylinder(const GenerateDef& def, std::mt19937_64& rng);
+
+// Reorders particles along a Morton curve of cells of edge cell_m (stable within a cell).
+void sort_spatially(std::vector<ParticleDef>& particles, double cell_m);
 
 }  // namespace wetbase::sim
