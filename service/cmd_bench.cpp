@@ -14,12 +14,53 @@ namespace {
 void progress_line(const char* line) {
   std::fprintf(stderr, "  %s\n", line);
 }
+// The settled bed as CSV (SI units, full precision), so that another DEM code can start from the
+// identical packing (bench/vs-liggghts.sh): the container, the materials, then one particle a
+// row.
+void export_bed_csv(const sim::World& world, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f)
+    throw std::runtime_error("--export-bed: cannot write " + path);
+  const sim::SceneDef& scene = world.model().scene;
+  const sim::ContainerDef& box = scene.container;
+  std::fprintf(f,
+               "# container floor_z_m %.17g cylinder_radius_m %.17g center %.17g %.17g "
+               "material %u\n",
+               box.floor_z_m, box.cylinder_radius_m, box.center_x_m, box.center_y_m, box.material);
+  for (std::size_t m = 0; m < scene.materials.size(); ++m) {
+    const sim::Material& mat = scene.materials[m];
+    std::fprintf(f,
+                 "# material %zu youngs_modulus_Pa %.17g poisson_ratio %.17g "
+                 "density_kg_per_m3 %.17g\n",
+                 m, mat.youngs_modulus_Pa, mat.poisson_ratio, mat.density_kg_per_m3);
+  }
+  std::fprintf(f,
+               "# time_step_s %.17g particle_friction %.17g wall_friction %.17g "
+               "damping_alpha %.17g gravity_z %.17g\n",
+               world.time_step_s(), scene.particle_friction, scene.wall_friction,
+               scene.damping_alpha, scene.gravity_m_per_s2.z);
+  std::fprintf(f,
+               "x_m,y_m,z_m,radius_m,material,vx_m_per_s,vy_m_per_s,vz_m_per_s,"
+               "wx_rad_per_s,wy_rad_per_s,wz_rad_per_s\n");
+  const sim::State& s = world.state();
+  for (std::size_t i = 0; i < world.particle_count(); ++i) {
+    const sim::Vec3 &x = s.position_m[i], &v = s.velocity_m_per_s[i],
+                    &w = s.angular_velocity_rad_per_s[i];
+    std::fprintf(f, "%.17g,%.17g,%.17g,%.17g,%u,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", x.x, x.y,
+                 x.z, world.model().radius_m[i], world.model().material[i], v.x, v.y, v.z, w.x, w.y,
+                 w.z);
+  }
+  if (std::fclose(f) != 0)
+    throw std::runtime_error("--export-bed: error writing " + path);
+}
+
 }  // namespace
 
 int bench_command(const std::vector<std::string>& raw) {
   Args args(raw);
   std::string scene_name = "dense-bed", steps_text = "2000", threads_text = "1";
   std::string cache_dir = sim::default_cache_dir(), particles_text, settle_cap_text, moisture_text;
+  std::string export_path;
   double settle_cap_s = sim::kDenseBedFallCapS;
   bool json_out = false;
   std::uint64_t steps = 0;
@@ -34,6 +75,7 @@ int bench_command(const std::vector<std::string>& raw) {
     args.value("--particles", particles_text);
     args.value("--settle-cap", settle_cap_text);
     args.value("--moisture", moisture_text);
+    args.value("--export-bed", export_path);
     if (!settle_cap_text.empty())
       settle_cap_s = parse_number("--settle-cap", settle_cap_text, 1e-4, 10);
     if (!args.positional().empty())
@@ -52,7 +94,8 @@ int bench_command(const std::vector<std::string>& raw) {
                  "wetbase bench: %s\nusage: wetbase bench [--scene dense-bed] [--steps N] "
                  "[--threads T] [--json] [--cache-dir DIR] [--particles N] [--settle-cap S]\n"
                  "       [--moisture JSON]  (a scene-format moisture object, applied to the "
-                 "settled bed)\n",
+                 "settled bed)\n"
+                 "       [--export-bed FILE]  (the settled bed as CSV, for another code)\n",
                  e.what());
     return 2;
   }
@@ -68,6 +111,8 @@ int bench_command(const std::vector<std::string>& raw) {
       std::fprintf(stderr, "bench: settled in %.1f s wall (%.3f s simulated), cached at %s\n",
                    bed.settle_wall_s, bed.settle_simulated_s, bed.checkpoint_path.c_str());
     }
+    if (!export_path.empty())
+      export_bed_csv(world, export_path);
     nlohmann::json moisture_echo = {{"law", "none"}};
     if (!moisture_text.empty()) {
       // The moisture laws act on the settled (dry) bed, as in the procedures.

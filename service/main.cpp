@@ -16,7 +16,7 @@ Commands:
   run SCENE.json [--until SECONDS] [--json]
         Run a scene described in JSON and print its final state summary.
   bench [--scene dense-bed] [--steps N] [--threads T] [--json] [--cache-dir DIR]
-        [--particles N] [--settle-cap S]
+        [--particles N] [--settle-cap S] [--moisture JSON] [--export-bed FILE.csv]
         Time N steps of a named benchmark scene (particle-steps per second). The settled bed
         is built once (falling capped at S s simulated, default 0.25, relaxing at 0.4 S)
         and cached in DIR.
