@@ -99,3 +99,11 @@ set_tests_properties(cli.study_accuracy_ci PROPERTIES PASS_REGULAR_EXPRESSION
                      "\"reference\":\"dt x0.50\".*\"relative_sd\":[0-9.e+-]+")
 add_test(NAME cli.study_bad_test COMMAND ${WETBASE_EXE} study accuracy --test cbr)
 set_tests_properties(cli.study_bad_test PROPERTIES PASS_REGULAR_EXPRESSION "--test must be lwd or dcp")
+
+# The settled bed exported for another code (bench/vs-liggghts.sh): the container, materials and
+# step header, then one row per particle; LIGGGHTS' data file and input are written from it.
+add_test(NAME cli.bench_export_bed
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/export_bed.sh ${WETBASE_EXE}
+                 ${PROJECT_SOURCE_DIR}/bench/liggghts/make_input.py
+                 ${CMAKE_CURRENT_BINARY_DIR}/bench-cache ${CMAKE_CURRENT_BINARY_DIR}/export-bed)
+set_tests_properties(cli.bench_export_bed PROPERTIES DEPENDS cli.bench_small)
