@@ -238,6 +238,19 @@ int study_command(const std::vector<std::string>& raw) {
       row["failure"] = o.error;
     rows.push_back(row);
   }
+  // Error (|relative error| of the headline number) against wall time: the settings no other
+  // setting beats in both.
+  {
+    std::vector<double> cost, error;
+    for (const json& r : rows) {
+      const json& e = r["errors"][value_name];
+      cost.push_back(r["wall_s"].get<double>());
+      error.push_back(e.is_null() ? NAN : std::abs(e.get<double>()));
+    }
+    const std::vector<bool> front = pareto_front(cost, error);
+    for (std::size_t k = 0; k < rows.size(); ++k)
+      rows[k]["pareto"] = static_cast<bool>(front[k]);
+  }
   json seed_rows = json::array();
   for (std::size_t k = 0; k < replicates.size(); ++k) {
     seed_rows.push_back({{"seed", base.specimen.seed + k},
@@ -266,7 +279,7 @@ int study_command(const std::vector<std::string>& raw) {
     std::ofstream csv(stem + ".csv");
     csv << "name,knob,value,wall_s,replicates," << value_name << "," << value_name << "_sd,error_"
         << value_name
-        << ",solid_fraction,error_solid_fraction,fill_height_mm,error_fill_height_mm\n";
+        << ",solid_fraction,error_solid_fraction,fill_height_mm,error_fill_height_mm,pareto\n";
     for (const json& r : rows) {
       const auto cell = [](const json& v) { return v.is_null() ? std::string() : v.dump(); };
       csv << r["name"].get<std::string>() << ',' << r["knob"].get<std::string>() << ','
@@ -274,7 +287,8 @@ int study_command(const std::vector<std::string>& raw) {
           << cell(r[value_name]) << ',' << cell(r[std::string(value_name) + "_sd"]) << ','
           << cell(r["errors"][value_name]) << ',' << cell(r["solid_fraction"]) << ','
           << cell(r["errors"]["solid_fraction"]) << ',' << cell(r["fill_height_mm"]) << ','
-          << cell(r["errors"]["fill_height_mm"]) << '\n';
+          << cell(r["errors"]["fill_height_mm"]) << ',' << (r["pareto"].get<bool>() ? 1 : 0)
+          << '\n';
     }
   }
   if (json_out) {
@@ -285,10 +299,10 @@ int study_command(const std::vector<std::string>& raw) {
     for (const json& r : rows) {
       const json& e = r["errors"][value_name];
       std::printf(
-          "  %-28s %s %10.4g  error %8s  wall %7.1f s\n", r["name"].get<std::string>().c_str(),
+          "  %-28s %s %10.4g  error %8s  wall %7.1f s%s\n", r["name"].get<std::string>().c_str(),
           value_name, r[value_name].is_null() ? NAN : r[value_name].get<double>(),
           e.is_null() ? "-" : (std::to_string(100 * e.get<double>()).substr(0, 6) + "%").c_str(),
-          r["wall_s"].get<double>());
+          r["wall_s"].get<double>(), r["pareto"].get<bool>() ? "  (Pareto front)" : "");
     }
     std::printf("  seed spread (%d seeds at the preset setting): mean %.4g, sd %.3g (%.1f %%)\n",
                 seeds, mean, sd, 100 * sd / std::abs(mean));

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -12,6 +13,11 @@ namespace wetbase::service {
 std::string hex64(std::uint64_t v);
 // A finite number, or JSON null for NaN and infinities (JSON has no NaN).
 nlohmann::json number_or_null(double v);
+
+// Pareto front of (cost, error) points, both to be small: true where no other point is at
+// least as good in both and better in one. A NaN point (a failed run) is never on the front
+// and dominates nothing.
+std::vector<bool> pareto_front(const std::vector<double>& cost, const std::vector<double>& error);
 
 // Final-state summary of a world (time, step, energies, contacts, bodies, hash), optionally with
 // every particle's position and velocity.

@@ -17,6 +17,7 @@ add_executable(wetbase_tests
   calib/test_dem_fit.cpp
   calib/test_predict.cpp
   service/test_scene_json.cpp
+  service/test_pareto.cpp
 )
 target_include_directories(wetbase_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(wetbase_tests PRIVATE WETBASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
