@@ -56,7 +56,9 @@ nlohmann::json world_summary(const sim::World& w, bool with_particles) {
 std::vector<bool> pareto_front(const std::vector<double>& cost, const std::vector<double>& error) {
   const std::size_t n = cost.size();
   std::vector<bool> front(n, false);
-  const auto valid = [&](std::size_t k) { return std::isfinite(cost[k]) && std::isfinite(error[k]); };
+  const auto valid = [&](std::size_t k) {
+    return std::isfinite(cost[k]) && std::isfinite(error[k]);
+  };
   for (std::size_t k = 0; k < n; ++k) {
     if (!valid(k))
       continue;

@@ -160,18 +160,4 @@ void build_neighbor_list(const std::vector<Vec3>& position_m, const std::vector<
   ++list.build_count;
 }
 
-bool needs_rebuild(const std::vector<Vec3>& position_m, const NeighborList& list,
-                   double half_skin_m, int threads) {
-  if (list.position_at_build_m.size() != position_m.size())
-    return true;
-  const double limit_sq = half_skin_m * half_skin_m;
-  const std::size_t n = position_m.size();
-  bool moved = false;
-#pragma omp parallel for schedule(static) reduction(|| : moved) num_threads(threads)
-  for (std::size_t i = 0; i < n; ++i) {
-    moved = moved || norm_sq(position_m[i] - list.position_at_build_m[i]) > limit_sq;
-  }
-  return moved;
-}
-
 }  // namespace wetbase::sim

@@ -43,8 +43,4 @@ struct NeighborList {
 void build_neighbor_list(const std::vector<Vec3>& position_m, const std::vector<double>& radius_m,
                          double listed_gap_m, NeighborList& list);
 
-// True once some particle has moved more than half_skin_m since the last build.
-bool needs_rebuild(const std::vector<Vec3>& position_m, const NeighborList& list,
-                   double half_skin_m, int threads);
-
 }  // namespace wetbase::sim

@@ -300,8 +300,9 @@ void World::rebuild_neighbors() {
   rebuild_pending_ = false;
 }
 
-void World::compute_forces() {
-  std::visit([this](const auto& law) { compute_forces_with(law); }, model_.scene.moisture);
+void World::compute_forces(bool second_half_kick) {
+  std::visit([&](const auto& law) { compute_forces_with(law, second_half_kick); },
+             model_.scene.moisture);
 }
 
 void World::prepare_pair_pass() {
@@ -413,7 +414,7 @@ void World::prepare_pair_pass() {
 }
 
 template <class Moisture>
-void World::compute_forces_with(const Moisture& law) {
+void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   const Model& m = model_;
   State& s = state_;
   NeighborList& nl = s.neighbors;
@@ -669,6 +670,13 @@ void World::compute_forces_with(const Moisture& law) {
       }
     }
     add_surface_contacts(part.phase_two_begin[b], part.phase_two_begin[b + 1], batches_[b]);
+    if (second_half_kick) {
+      const double half = 0.5 * dt;
+      for (std::uint32_t i = part.phase_two_begin[b]; i < part.phase_two_begin[b + 1]; ++i) {
+        s.velocity_m_per_s[i] += (half * m.inv_mass_per_kg[i]) * s.force_N[i];
+        s.angular_velocity_rad_per_s[i] += (half * m.inv_inertia_per_kg_m2[i]) * s.torque_N_m[i];
+      }
+    }
   };
   if (blocks == 1) {
     phase_one(0);
@@ -709,13 +717,20 @@ void World::step() {
   const double half = 0.5 * dt;
   const std::int64_t n = static_cast<std::int64_t>(m.radius_m.size());
 
-  // Velocity Verlet, first half kick and drift.
-#pragma omp parallel for schedule(static) num_threads(m.scene.threads)
+  // Velocity Verlet, first half kick and drift, with the neighbour list's displacement test
+  // (has any particle moved half the skin since the last build?) in the same pass.
+  const NeighborList& nl = s.neighbors;
+  const bool list_matches = nl.position_at_build_m.size() == s.position_m.size();
+  const double limit_sq = 0.25 * m.skin_m * m.skin_m;
+  bool moved = false;
+#pragma omp parallel for schedule(static) reduction(|| : moved) num_threads(m.scene.threads)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     s.velocity_m_per_s[i] += (half * m.inv_mass_per_kg[i]) * s.force_N[i];
     s.angular_velocity_rad_per_s[i] += (half * m.inv_inertia_per_kg_m2[i]) * s.torque_N_m[i];
     s.position_m[i] += dt * s.velocity_m_per_s[i];
+    if (list_matches)
+      moved = moved || norm_sq(s.position_m[i] - nl.position_at_build_m[i]) > limit_sq;
   }
   for (std::size_t b = 0; b < s.bodies.size(); ++b) {
     BodyState& bs = s.bodies[b];
@@ -728,19 +743,12 @@ void World::step() {
   s.time_s += dt;
   ++s.step;
 
-  if (rebuild_pending_ ||
-      needs_rebuild(s.position_m, s.neighbors, 0.5 * m.skin_m, m.scene.threads)) {
+  if (rebuild_pending_ || !list_matches || moved)
     rebuild_neighbors();
-  }
-  compute_forces();
+  // Forces, and the particles' second half kick in the same pass.
+  compute_forces(true);
 
-  // Second half kick with the new forces.
-#pragma omp parallel for schedule(static) num_threads(m.scene.threads)
-  for (std::int64_t ii = 0; ii < n; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    s.velocity_m_per_s[i] += (half * m.inv_mass_per_kg[i]) * s.force_N[i];
-    s.angular_velocity_rad_per_s[i] += (half * m.inv_inertia_per_kg_m2[i]) * s.torque_N_m[i];
-  }
+  // The bodies' second half kick with their new forces.
   for (std::size_t b = 0; b < s.bodies.size(); ++b) {
     BodyState& bs = s.bodies[b];
     if (!bs.held) {

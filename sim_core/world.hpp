@@ -170,9 +170,11 @@ class World {
   void load_checkpoint(const std::string& path);
 
  private:
-  void compute_forces();
+  // Forces and torques of the current state; with second_half_kick, also the second half kick
+  // of velocity Verlet for the particles, fused into the same pass.
+  void compute_forces(bool second_half_kick = false);
   template <class Moisture>
-  void compute_forces_with(const Moisture& law);
+  void compute_forces_with(const Moisture& law, bool second_half_kick);
   void rebuild_neighbors();
   // Derives from a new neighbour list what the pair pass needs: the per-pair coefficients and
   // the split of the work among threads.
