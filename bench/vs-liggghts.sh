@@ -5,18 +5,20 @@
 # alternately (wetbase, LIGGGHTS, wetbase, ...) PAIRS times at 1 and 2 threads / MPI ranks,
 # each timing STEPS steps after 200 warm-up steps. Writes bench/results/vs-liggghts.csv and
 # prints each code's median particle-steps/s and the ratio.
-# Usage: bench/vs-liggghts.sh [PAIRS=3] [STEPS=5000]   (env PARTICLES=14662, CACHE=DIR)
+# Usage: bench/vs-liggghts.sh [PAIRS=3] [STEPS=5000]
+#   env PARTICLES=14662, CACHE=DIR, SCENE=dense-bed|dilute-fall, OUT=CSV
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source bench/common.sh
 pairs=${1:-3}
 steps=${2:-5000}
 particles=${PARTICLES:-14662}
+scene=${SCENE:-dense-bed}
 warmup=200
 exe=${WETBASE_EXE:-build/service/wetbase}
 cache_args=()
 [[ -n "${CACHE:-}" ]] && cache_args=(--cache-dir "$CACHE")
-out=${OUT:-bench/results/vs-liggghts.csv}
+out=${OUT:-bench/results/vs-liggghts$([[ $scene == dense-bed ]] || echo "-$scene").csv}
 
 if ! command -v liggghts >/dev/null || ! command -v mpirun >/dev/null; then
   echo "installing liggghts and openmpi-bin from Debian" >&2
@@ -27,8 +29,8 @@ fi
 
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-"$exe" bench --particles "$particles" --steps 10 "${cache_args[@]}" --export-bed "$work/bed.csv" \
-  >/dev/null
+"$exe" bench --scene "$scene" --particles "$particles" --steps 10 "${cache_args[@]}" \
+  --export-bed "$work/bed.csv" >/dev/null
 python3 bench/liggghts/make_input.py "$work/bed.csv" "$work" "$warmup" "$steps"
 
 run_liggghts() {  # run_liggghts RANKS -> particle-steps/s of the timed run
@@ -44,12 +46,13 @@ run_liggghts() {  # run_liggghts RANKS -> particle-steps/s of the timed run
 
 {
   echo "# machine: $(machine_description)"
-  echo "# command: bench/vs-liggghts.sh $pairs $steps (PARTICLES=$particles; $(git rev-parse --short HEAD 2>/dev/null || echo unknown)); $(cd "$work" && liggghts -h -log none 2>/dev/null | head -1)"
+  echo "# command: bench/vs-liggghts.sh $pairs $steps (SCENE=$scene PARTICLES=$particles; $(git rev-parse --short HEAD 2>/dev/null || echo unknown)); $(cd "$work" && liggghts -h -log none 2>/dev/null | head -1)"
   echo "pair,code,threads,particles,steps,wall_s,particle_steps_per_s"
 } >"$out"
 for p in $(seq 1 "$pairs"); do
   for t in 1 2; do
-    j=$("$exe" bench --particles "$particles" --steps "$steps" --threads "$t" "${cache_args[@]}" --json 2>/dev/null)
+    j=$("$exe" bench --scene "$scene" --particles "$particles" --steps "$steps" --threads "$t" \
+      "${cache_args[@]}" --json 2>/dev/null)
     w=$(echo "$j" | json_number wall_s)
     r=$(echo "$j" | json_number particle_steps_per_s)
     echo "$p,wetbase,$t,$particles,$steps,$w,$r" >>"$out"

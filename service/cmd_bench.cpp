@@ -80,8 +80,9 @@ int bench_command(const std::vector<std::string>& raw) {
       settle_cap_s = parse_number("--settle-cap", settle_cap_text, 1e-4, 10);
     if (!args.positional().empty())
       throw std::invalid_argument("unexpected argument");
-    if (scene_name != "dense-bed") {
-      throw std::invalid_argument("--scene must be one of: dense-bed (got '" + scene_name + "')");
+    if (scene_name != "dense-bed" && scene_name != "dilute-fall") {
+      throw std::invalid_argument("--scene must be one of: dense-bed, dilute-fall (got '" +
+                                  scene_name + "')");
     }
     steps = static_cast<std::uint64_t>(parse_count("--steps", steps_text, 1, 1000000000));
     threads = static_cast<int>(parse_count("--threads", threads_text, 1, 256));
@@ -90,24 +91,31 @@ int bench_command(const std::vector<std::string>& raw) {
           static_cast<std::uint32_t>(parse_count("--particles", particles_text, 10, 2000000));
     }
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr,
-                 "wetbase bench: %s\nusage: wetbase bench [--scene dense-bed] [--steps N] "
-                 "[--threads T] [--json] [--cache-dir DIR] [--particles N] [--settle-cap S]\n"
-                 "       [--moisture JSON]  (a scene-format moisture object, applied to the "
-                 "settled bed)\n"
-                 "       [--export-bed FILE]  (the settled bed as CSV, for another code)\n",
-                 e.what());
+    std::fprintf(
+        stderr,
+        "wetbase bench: %s\nusage: wetbase bench [--scene dense-bed|dilute-fall] [--steps N] "
+        "[--threads T] [--json] [--cache-dir DIR] [--particles N] [--settle-cap S]\n"
+        "       [--moisture JSON]  (a scene-format moisture object, applied to the "
+        "settled bed)\n"
+        "       [--export-bed FILE]  (the settled bed as CSV, for another code)\n",
+        e.what());
     return 2;
   }
 
   try {
     sim::World world(sim::dense_bed_scene(particles, threads));
-    std::filesystem::create_directories(cache_dir);
-    std::fprintf(stderr, "bench: dense bed of %u particles (cache %s)\n", particles,
-                 cache_dir.c_str());
-    const sim::SettledBed bed =
-        sim::settle_dense_bed(world, cache_dir, progress_line, settle_cap_s);
-    if (!bed.from_cache) {
+    sim::SettledBed bed;
+    if (scene_name == "dense-bed") {
+      std::filesystem::create_directories(cache_dir);
+      std::fprintf(stderr, "bench: dense bed of %u particles (cache %s)\n", particles,
+                   cache_dir.c_str());
+      bed = sim::settle_dense_bed(world, cache_dir, progress_line, settle_cap_s);
+    } else {
+      // The same particles at the start of their fall: the loose column (solid fraction 0.3)
+      // from rest, where contacts are few and the pair pass matters less than the rest.
+      std::fprintf(stderr, "bench: dilute fall of %u particles\n", particles);
+    }
+    if (scene_name == "dense-bed" && !bed.from_cache) {
       std::fprintf(stderr, "bench: settled in %.1f s wall (%.3f s simulated), cached at %s\n",
                    bed.settle_wall_s, bed.settle_simulated_s, bed.checkpoint_path.c_str());
     }
@@ -171,12 +179,12 @@ int bench_command(const std::vector<std::string>& raw) {
         1000.0 * static_cast<double>(rebuilds) / static_cast<double>(steps);
     out["fill_height_m"] = sim::fill_height_m(world);
     out["state_hash"] = hex64(world.state_hash());
-    out["bed_from_cache"] = bed.from_cache;
+    out["bed_from_cache"] = scene_name == "dense-bed" ? nlohmann::json(bed.from_cache) : nullptr;
     out["moisture"] = moisture_echo;
     if (json_out) {
       std::printf("%s\n", out.dump().c_str());
     } else {
-      std::printf("dense-bed: %zu particles, %llu steps, %d thread(s), dt %.3g s\n",
+      std::printf("%s: %zu particles, %llu steps, %d thread(s), dt %.3g s\n", scene_name.c_str(),
                   world.particle_count(), static_cast<unsigned long long>(steps), threads,
                   world.time_step_s());
       std::printf(

@@ -15,11 +15,11 @@ Usage: wetbase <command> [options]
 Commands:
   run SCENE.json [--until SECONDS] [--json]
         Run a scene described in JSON and print its final state summary.
-  bench [--scene dense-bed] [--steps N] [--threads T] [--json] [--cache-dir DIR]
+  bench [--scene dense-bed|dilute-fall] [--steps N] [--threads T] [--json] [--cache-dir DIR]
         [--particles N] [--settle-cap S] [--moisture JSON] [--export-bed FILE.csv]
-        Time N steps of a named benchmark scene (particle-steps per second). The settled bed
-        is built once (falling capped at S s simulated, default 0.25, relaxing at 0.4 S)
-        and cached in DIR.
+        Time N steps of a named benchmark scene (particle-steps per second): the settled
+        dense bed (built once, falling capped at S s simulated, default 0.25, relaxing at
+        0.4 S, and cached in DIR) or the same particles' dilute fall from the loose column.
   demo [--particles 2000] [--threads 2] [--json]
         Drop and settle a few thousand granite spheres in a cylinder; print what was measured.
   lwd | dcp [--preset quick|report] [--scene FILE]

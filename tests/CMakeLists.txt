@@ -108,3 +108,7 @@ add_test(NAME cli.bench_export_bed
                  ${PROJECT_SOURCE_DIR}/bench/liggghts/make_input.py
                  ${CMAKE_CURRENT_BINARY_DIR}/bench-cache ${CMAKE_CURRENT_BINARY_DIR}/export-bed)
 set_tests_properties(cli.bench_export_bed PROPERTIES DEPENDS cli.bench_small)
+add_test(NAME cli.bench_dilute_fall COMMAND ${WETBASE_EXE} bench --scene dilute-fall --particles 300
+         --steps 100 --threads 1 --json)
+set_tests_properties(cli.bench_dilute_fall PROPERTIES PASS_REGULAR_EXPRESSION
+                     "\"bed_from_cache\":null.*\"scene\":\"dilute-fall\"")
