@@ -30,7 +30,8 @@ struct Setting {
 
 // One knob at a time against the preset: the step as a fraction of the automatic one (the
 // finest, 0.25, is the reference), the neighbour skin, the settle tolerance (the report's
-// 1 mm/s and 1 mm/s^2, looser and tighter) and the loose start (tall suspension vs compact).
+// 1 mm/s and 1 mm/s^2, looser and tighter) and the loose start (tall suspension vs compact);
+// "history": the tangential history rotated (PFC, the reference) against summed (DEMP-3D).
 std::vector<Setting> ladder(const std::string& name, const sim::ProcedureDef& base) {
   const auto step = [](double f) {
     return Setting{"dt x" + std::to_string(f).substr(0, 4), "time_step_safety", f,
@@ -54,6 +55,14 @@ std::vector<Setting> ladder(const std::string& name, const sim::ProcedureDef& ba
                      d.specimen.start_solid_fraction = solid_fraction;
                    }};
   };
+  const auto history = [](sim::TangentialHistory h) {
+    const bool summed = h == sim::TangentialHistory::kSummed;
+    return Setting{summed ? "history summed (DEMP-3D)" : "history rotated (PFC)",
+                   "tangential_history", summed ? 1.0 : 0.0,
+                   [h](sim::ProcedureDef& d) { d.laws.tangential_history = h; }};
+  };
+  if (name == "history")
+    return {history(sim::TangentialHistory::kRotated), history(sim::TangentialHistory::kSummed)};
   if (name == "ci")
     return {step(0.5), step(1.0)};
   if (name == "step")
@@ -63,7 +72,7 @@ std::vector<Setting> ladder(const std::string& name, const sim::ProcedureDef& ba
             settle(2.0),
             // the other loose start: tall suspension (the report's) for a compact preset
             start(base.specimen.start_solid_fraction >= 0.2 ? 0.1 : 0.3)};
-  throw std::invalid_argument("--ladder must be quick, step or ci (got '" + name + "')");
+  throw std::invalid_argument("--ladder must be quick, step, history or ci (got '" + name + "')");
 }
 
 struct Outcome {
@@ -176,11 +185,12 @@ int study_command(const std::vector<std::string>& raw) {
     std::fprintf(stderr, "wetbase study: %s\n", e.what());
     return 2;
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr,
-                 "wetbase study: %s\nusage: wetbase study accuracy --test lwd|dcp "
-                 "[--preset quick|report | --scene FILE] [--ladder quick|step|ci] [--seeds N]\n"
-                 "       [--seeds-per-setting K] [--out DIR] [--cache-dir DIR] [--json]\n",
-                 e.what());
+    std::fprintf(
+        stderr,
+        "wetbase study: %s\nusage: wetbase study accuracy --test lwd|dcp "
+        "[--preset quick|report | --scene FILE] [--ladder quick|step|history|ci] [--seeds N]\n"
+        "       [--seeds-per-setting K] [--out DIR] [--cache-dir DIR] [--json]\n",
+        e.what());
     return 2;
   }
 

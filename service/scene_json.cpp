@@ -398,6 +398,17 @@ MoistureInput read_laws_and_numerics(ObjectReader& r, sim::SceneDef& s,
   s.particle_friction = r.number("particle_friction", s.particle_friction, 0.0, 10.0, "in [0, 10]");
   s.wall_friction = r.number("wall_friction", s.wall_friction, 0.0, 10.0, "in [0, 10]");
   s.damping_alpha = r.number("damping_alpha", s.damping_alpha, 0.0, 2.0, "in [0, 2]");
+  {
+    const bool summed = s.tangential_history == sim::TangentialHistory::kSummed;
+    const std::string history = r.text("tangential_history", summed ? "summed" : "rotated");
+    if (history != "rotated" && history != "summed") {
+      throw InputError(
+          r.field("tangential_history"),
+          "must be \"rotated\" (PFC memo, eq 2) or \"summed\" (DEMP-3D), got \"" + history + "\"");
+    }
+    s.tangential_history =
+        history == "summed" ? sim::TangentialHistory::kSummed : sim::TangentialHistory::kRotated;
+  }
   s.time_step_s =
       r.number("time_step_s", s.time_step_s, 0.0, 1e-2, "in [0, 0.01] s (0 = automatic)");
   s.time_step_safety = r.positive("time_step_safety", s.time_step_safety, 4.0, "in (0, 4]");
@@ -887,6 +898,8 @@ json procedure_to_json(const sim::ProcedureDef& def_in) {
   doc["particle_friction"] = s.particle_friction;
   doc["wall_friction"] = s.wall_friction;
   doc["damping_alpha"] = s.damping_alpha;
+  doc["tangential_history"] =
+      s.tangential_history == sim::TangentialHistory::kSummed ? "summed" : "rotated";
   doc["time_step_s"] = s.time_step_s;
   doc["time_step_safety"] = s.time_step_safety;
   doc["design_impact_speed_m_per_s"] = s.design_impact_speed_m_per_s;

@@ -50,7 +50,8 @@ void contact_geometry_batch(ContactBatch& b, std::size_t count) {
 }
 
 WETBASE_KERNEL_CLONES
-void hertz_mindlin_batch(ContactBatch& b, std::size_t count, double friction, double dt_s) {
+void hertz_mindlin_batch(ContactBatch& b, std::size_t count, double friction, double dt_s,
+                         bool rotate_history) {
   for (std::size_t l = 0; l < count; ++l) {
     const double nx = b.normal_x[l], ny = b.normal_y[l], nz = b.normal_z[l];
     const double delta = b.overlap_m[l];
@@ -80,7 +81,7 @@ void hertz_mindlin_batch(ContactBatch& b, std::size_t count, double friction, do
     const double qz = pz - (px * sy - py * sx);
     const double rotated_sq = qx * qx + qy * qy + qz * qz;
     const double scale = std::sqrt(stored_sq / (rotated_sq > 0.0 ? rotated_sq : 1.0));
-    const bool rotate = stored_sq > 0.0;
+    const bool rotate = rotate_history && stored_sq > 0.0;
     const bool rescale = rotated_sq > 0.0;
     double ox = rotate ? (rescale ? qx * scale : qx) : hx;
     double oy = rotate ? (rescale ? qy * scale : qy) : hy;

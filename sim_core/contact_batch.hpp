@@ -48,6 +48,9 @@ struct alignas(64) ContactBatch {
 // Lanes [0, count). Compiled for several instruction sets (SSE2, AVX2, AVX-512), chosen at run
 // time; none contracts into fused multiply-add, so every version rounds as the scalar path.
 void contact_geometry_batch(ContactBatch& batch, std::size_t count);
-void hertz_mindlin_batch(ContactBatch& batch, std::size_t count, double friction, double dt_s);
+// rotate_history false: the stored overlap is summed as it is (DEMP-3D), see
+// hertz_mindlin_contact.
+void hertz_mindlin_batch(ContactBatch& batch, std::size_t count, double friction, double dt_s,
+                         bool rotate_history = true);
 
 }  // namespace wetbase::sim

@@ -31,10 +31,11 @@ struct ContactForce {
 // the line common to the old and new planes) is done as a projection onto the new plane, equal
 // to the memo's formula to first order in dt, followed by the twist about n and restoring the
 // length, as the memo does with its (l*/l2) factor.
-// `tangential_overlap_m` is the contact's history slot, read and written.
+// `tangential_overlap_m` is the contact's history slot, read and written. With
+// rotate_history false the stored overlap is summed as it is (DEMP-3D, report 9.5.1).
 [[gnu::always_inline]] inline ContactForce hertz_mindlin_contact(
     const PairCoefficients& c, double friction, const ContactKinematics& k, double moisture_force_N,
-    double dt_s, Vec3& tangential_overlap_m) {
+    double dt_s, Vec3& tangential_overlap_m, bool rotate_history = true) {
   ContactForce out;
   if (k.overlap_m <= 0.0) {
     tangential_overlap_m = Vec3{};
@@ -52,7 +53,7 @@ struct ContactForce {
 
   Vec3 overlap = tangential_overlap_m;
   const double stored_sq = norm_sq(overlap);
-  if (stored_sq > 0.0) {
+  if (rotate_history && stored_sq > 0.0) {
     overlap -= dot(overlap, n) * n;
     overlap -= cross(overlap, (k.normal_spin_rad_per_s * dt_s) * n);
     const double rotated_sq = norm_sq(overlap);

@@ -117,6 +117,7 @@ std::uint64_t specimen_key(const ProcedureDef& def, const World& w) {
                             def.laws.time_step_safety,
                             def.laws.design_impact_speed_m_per_s,
                             def.laws.skin_fraction_of_min_radius,
+                            def.laws.tangential_history == TangentialHistory::kSummed ? 1.0 : 0.0,
                             def.laws.gravity_m_per_s2.z};
   h.bytes(numbers, sizeof numbers);
   for (const Material& m : def.laws.materials) {

@@ -20,6 +20,8 @@ struct ParticleDef {
   std::uint32_t material = 0;  // index into SceneDef::materials
 };
 
+enum class TangentialHistory { kRotated, kSummed };
+
 // Vertical cylinder (inner surface, axis through (center_x, center_y)) standing on a floor plane.
 // Either part can be switched off, e.g. a floor alone for single-sphere tests.
 struct ContainerDef {
@@ -90,6 +92,9 @@ struct SceneDef {
   double particle_friction = kDefaultParticleFriction;
   double wall_friction = kDefaultWallFriction;  // particle-container and particle-body
   double damping_alpha = kDefaultDampingAlpha;
+  // Tangential history: rotated into each new contact plane (the PFC memo, eq 2; PFC3D), or
+  // summed as a plain vector (DEMP-3D, report 9.5.1), for comparing the two codes.
+  TangentialHistory tangential_history = TangentialHistory::kRotated;
 
   // Time step: 0 = automatic (see stable_time_step). Reported by World::time_step_s().
   double time_step_s = 0.0;

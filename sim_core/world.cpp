@@ -422,6 +422,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   const double alpha = m.scene.damping_alpha;
   const double mu = m.scene.particle_friction;
   const double mu_wall = m.scene.wall_friction;
+  const bool rotate_history = m.scene.tangential_history == TangentialHistory::kRotated;
   const auto& x = s.position_m;
   const auto& v = s.velocity_m_per_s;
   const auto& w = s.angular_velocity_rad_per_s;
@@ -444,7 +445,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
                 ? law.force_N(batch.overlap_m[l], batch.radius_first_m[l], batch.radius_second_m[l])
                 : 0.0;
       }
-      hertz_mindlin_batch(batch, lanes, mu, dt);
+      hertz_mindlin_batch(batch, lanes, mu, dt, rotate_history);
       for (std::size_t l = 0; l < lanes; ++l) {
         *history_of[l] = {batch.history_x[l], batch.history_y[l], batch.history_z[l]};
         emit(batch.pair[l], token_of[l], Vec3{batch.force_x[l], batch.force_y[l], batch.force_z[l]},
@@ -516,7 +517,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     constexpr std::size_t kContainer = ~std::size_t{0};
     std::size_t lanes = 0;
     const auto flush = [&] {
-      hertz_mindlin_batch(batch, lanes, mu_wall, dt);
+      hertz_mindlin_batch(batch, lanes, mu_wall, dt, rotate_history);
       for (std::size_t l = 0; l < lanes; ++l) {
         const std::uint32_t i = batch.pair[l];
         const Vec3 on_surface{batch.force_x[l], batch.force_y[l], batch.force_z[l]};

@@ -57,6 +57,10 @@ TEST_CASE("malformed and ill-typed input is rejected with the field named", "[js
              Catch::StartsWith("moisture.suction_kPa |") && Catch::Contains("100000"));
   CHECK_THAT(field_of(with("\"moisture\": {\"law\": \"glue\"}")),
              Catch::StartsWith("moisture.law |"));
+  CHECK_THAT(field_of(with("\"tangential_history\": \"memo\"")),
+             Catch::StartsWith("tangential_history |") && Catch::Contains("\"summed\""));
+  CHECK(parse_run_spec_text(with("\"tangential_history\": \"summed\"")).scene.tangential_history ==
+        wetbase::sim::TangentialHistory::kSummed);
   // JSON has no NaN; a huge literal overflows to infinity and is refused as non-finite.
   CHECK_THAT(field_of(with("\"time_step_s\": 1e400")),
              Catch::StartsWith("(document)") || Catch::StartsWith("time_step_s"));

@@ -28,7 +28,8 @@ struct PairInput {
 struct ScalarResult {
   Vec3 force_on_second, torque_first, torque_second, history;
 };
-ScalarResult scalar_pair(const PairInput& p, const PairCoefficients& c, double mu, double dt) {
+ScalarResult scalar_pair(const PairInput& p, const PairCoefficients& c, double mu, double dt,
+                         bool rotate) {
   const Vec3 delta = p.xj - p.xi;
   const double dist = std::sqrt(norm_sq(delta));
   const Vec3 n = (1.0 / dist) * delta;
@@ -47,7 +48,7 @@ ScalarResult scalar_pair(const PairInput& p, const PairCoefficients& c, double m
   kin.overlap_m = overlap;
   kin.relative_velocity_m_per_s = (p.vj + cross(p.wj, lever_j)) - (p.vi + cross(p.wi, lever_i));
   kin.normal_spin_rad_per_s = 0.5 * dot(p.wi + p.wj, n);
-  const ContactForce f = hertz_mindlin_contact(c, mu, kin, p.moisture, dt, out.history);
+  const ContactForce f = hertz_mindlin_contact(c, mu, kin, p.moisture, dt, out.history, rotate);
   out.force_on_second = f.normal_N * n + f.tangential_N;
   out.torque_first = cross(lever_i, -f.tangential_N);
   out.torque_second = cross(lever_j, f.tangential_N);
@@ -68,6 +69,8 @@ TEST_CASE("batched contact kernels equal the scalar kernel bit for bit", "[conta
                         sphere_mass_kg(kGranite, 0.004), 0.07);
   int touching = 0, gaps = 0, slipping = 0, fresh = 0;
   for (int round = 0; round < 40; ++round) {
+    // Both histories: rotated into the contact plane (PFC) and summed as they are (DEMP-3D).
+    const bool rotate = round % 4 != 3;
     ContactBatch batch;
     std::vector<PairInput> inputs;
     const std::size_t lanes = round % 2 ? ContactBatch::kCapacity : 1 + round % 37;
@@ -117,9 +120,9 @@ TEST_CASE("batched contact kernels equal the scalar kernel bit for bit", "[conta
     contact_geometry_batch(batch, lanes);
     for (std::size_t l = 0; l < lanes; ++l)
       batch.moisture_force_N[l] = inputs[l].moisture;
-    hertz_mindlin_batch(batch, lanes, mu, dt);
+    hertz_mindlin_batch(batch, lanes, mu, dt, rotate);
     for (std::size_t l = 0; l < lanes; ++l) {
-      const ScalarResult want = scalar_pair(inputs[l], c, mu, dt);
+      const ScalarResult want = scalar_pair(inputs[l], c, mu, dt, rotate);
       INFO("round " << round << " lane " << l << " overlap " << batch.overlap_m[l]);
       const Vec3 force{batch.force_x[l], batch.force_y[l], batch.force_z[l]};
       const Vec3 t1{batch.torque_first_x[l], batch.torque_first_y[l], batch.torque_first_z[l]};
@@ -153,4 +156,22 @@ TEST_CASE("batched contact kernels equal the scalar kernel bit for bit", "[conta
   CHECK(gaps > 200);
   CHECK(slipping > 50);
   CHECK(fresh > 50);
+}
+
+TEST_CASE("summed tangential history is not rotated with the contact (DEMP-3D)", "[contact]") {
+  // A sticking contact along x sheared along y, then the normal turns to y (the pair has
+  // rolled a quarter turn): the rotated history (PFC) loses its component along the new normal,
+  // the summed one (DEMP-3D, report 9.5.1) keeps it and so pushes along the normal.
+  const double r = 0.005, m = sphere_mass_kg(kGranite, r), dt = 1e-6, overlap = 1e-5;
+  const PairCoefficients c = pair_coefficients(kGranite, r, m, kGranite, r, m, 0.07);
+  for (const bool rotate : {true, false}) {
+    Vec3 history{0.0, 2e-7, 0.0};
+    ContactKinematics kin{{0, 1, 0}, overlap, {0, 0, 0}, 0.0};
+    hertz_mindlin_contact(c, 0.5, kin, 0.0, dt, history, rotate);
+    INFO("rotate " << rotate);
+    if (rotate)
+      CHECK(history.y == 0.0);  // projected out of the new plane (and nothing left to rescale)
+    else
+      CHECK(history.y == 2e-7);  // unchanged: no projection, no twist
+  }
 }
