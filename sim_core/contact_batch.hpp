@@ -2,6 +2,9 @@
 
 #include <cstddef>
 
+#include "sim_core/material.hpp"
+#include "sim_core/vec3.hpp"
+
 namespace wetbase::sim {
 
 // A batch of particle pairs in structure-of-arrays form, for the vectorised contact kernels.
@@ -43,6 +46,33 @@ struct alignas(64) ContactBatch {
   double force_x[kCapacity], force_y[kCapacity], force_z[kCapacity];  // on j; i gets -force
   double torque_first_x[kCapacity], torque_first_y[kCapacity], torque_first_z[kCapacity];
   double torque_second_x[kCapacity], torque_second_y[kCapacity], torque_second_z[kCapacity];
+
+  // Lane l's velocities and spins of both particles (pair lanes).
+  void set_motion(std::size_t l, const Vec3& v_first, const Vec3& w_first, const Vec3& v_second,
+                  const Vec3& w_second) {
+    velocity_first_x[l] = v_first.x;
+    velocity_first_y[l] = v_first.y;
+    velocity_first_z[l] = v_first.z;
+    velocity_second_x[l] = v_second.x;
+    velocity_second_y[l] = v_second.y;
+    velocity_second_z[l] = v_second.z;
+    spin_first_x[l] = w_first.x;
+    spin_first_y[l] = w_first.y;
+    spin_first_z[l] = w_first.z;
+    spin_second_x[l] = w_second.x;
+    spin_second_y[l] = w_second.y;
+    spin_second_z[l] = w_second.z;
+  }
+  // Lane l's contact coefficients and stored tangential history (every lane).
+  void set_law_inputs(std::size_t l, const PairCoefficients& c, const Vec3& history) {
+    normal_stiffness[l] = c.normal_stiffness;
+    tangential_stiffness[l] = c.tangential_stiffness;
+    normal_damping[l] = c.normal_damping;
+    tangential_damping[l] = c.tangential_damping;
+    history_x[l] = history.x;
+    history_y[l] = history.y;
+    history_z[l] = history.z;
+  }
 };
 
 // Lanes [0, count). Compiled for several instruction sets (SSE2, AVX2, AVX-512), chosen at run

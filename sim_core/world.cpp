@@ -469,25 +469,8 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       batch.delta_z[lanes] = delta.z;
       batch.radius_first_m[lanes] = ri;
       batch.radius_second_m[lanes] = rj;
-      batch.velocity_first_x[lanes] = v[i].x;
-      batch.velocity_first_y[lanes] = v[i].y;
-      batch.velocity_first_z[lanes] = v[i].z;
-      batch.velocity_second_x[lanes] = v[j].x;
-      batch.velocity_second_y[lanes] = v[j].y;
-      batch.velocity_second_z[lanes] = v[j].z;
-      batch.spin_first_x[lanes] = w[i].x;
-      batch.spin_first_y[lanes] = w[i].y;
-      batch.spin_first_z[lanes] = w[i].z;
-      batch.spin_second_x[lanes] = w[j].x;
-      batch.spin_second_y[lanes] = w[j].y;
-      batch.spin_second_z[lanes] = w[j].z;
-      batch.normal_stiffness[lanes] = c.normal_stiffness;
-      batch.tangential_stiffness[lanes] = c.tangential_stiffness;
-      batch.normal_damping[lanes] = c.normal_damping;
-      batch.tangential_damping[lanes] = c.tangential_damping;
-      batch.history_x[lanes] = history.x;
-      batch.history_y[lanes] = history.y;
-      batch.history_z[lanes] = history.z;
+      batch.set_motion(lanes, v[i], w[i], v[j], w[j]);
+      batch.set_law_inputs(lanes, c, history);
       history_of[lanes] = &history_slot;
       token_of[lanes] = token;
       // Written whether in range or not, without a branch (its outcome is unpredictable): a
@@ -554,13 +537,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       batch.velocity_z[lanes] = velocity.z;
       batch.normal_spin_rad_per_s[lanes] = 0.5 * dot(w[i], sc.normal);
       batch.moisture_force_N[lanes] = 0.0;
-      batch.normal_stiffness[lanes] = c.normal_stiffness;
-      batch.tangential_stiffness[lanes] = c.tangential_stiffness;
-      batch.normal_damping[lanes] = c.normal_damping;
-      batch.tangential_damping[lanes] = c.tangential_damping;
-      batch.history_x[lanes] = history.x;
-      batch.history_y[lanes] = history.y;
-      batch.history_z[lanes] = history.z;
+      batch.set_law_inputs(lanes, c, history);
       history_of[lanes] = &history;
       body_of[lanes] = body;
       if (++lanes == ContactBatch::kCapacity)

@@ -97,25 +97,8 @@ TEST_CASE("batched contact kernels equal the scalar kernel bit for bit", "[conta
       batch.delta_z[l] = p.xj.z - p.xi.z;
       batch.radius_first_m[l] = p.ri;
       batch.radius_second_m[l] = p.rj;
-      batch.velocity_first_x[l] = p.vi.x;
-      batch.velocity_first_y[l] = p.vi.y;
-      batch.velocity_first_z[l] = p.vi.z;
-      batch.velocity_second_x[l] = p.vj.x;
-      batch.velocity_second_y[l] = p.vj.y;
-      batch.velocity_second_z[l] = p.vj.z;
-      batch.spin_first_x[l] = p.wi.x;
-      batch.spin_first_y[l] = p.wi.y;
-      batch.spin_first_z[l] = p.wi.z;
-      batch.spin_second_x[l] = p.wj.x;
-      batch.spin_second_y[l] = p.wj.y;
-      batch.spin_second_z[l] = p.wj.z;
-      batch.normal_stiffness[l] = c.normal_stiffness;
-      batch.tangential_stiffness[l] = c.tangential_stiffness;
-      batch.normal_damping[l] = c.normal_damping;
-      batch.tangential_damping[l] = c.tangential_damping;
-      batch.history_x[l] = p.history.x;
-      batch.history_y[l] = p.history.y;
-      batch.history_z[l] = p.history.z;
+      batch.set_motion(l, p.vi, p.wi, p.vj, p.wj);
+      batch.set_law_inputs(l, c, p.history);
     }
     contact_geometry_batch(batch, lanes);
     for (std::size_t l = 0; l < lanes; ++l)
