@@ -27,6 +27,9 @@ constexpr double kRimClearanceM = 0.5e-3;  // lid / surcharge radius = cylinder 
 // DCP: compaction, cone placement, blows, done.
 enum LwdStage { kLwdCompaction, kLwdLidRemoval, kLwdPlacement, kLwdCycles, kLwdDone };
 enum DcpStage { kDcpCompaction, kDcpPlacement, kDcpBlows, kDcpDone };
+// Before compaction, both tests: the dry drop is running. Its checkpoints hold the dry world,
+// whose particles and bodies are the wet world's (procedure_scene), so a resume continues it.
+constexpr int kDropStage = -1;
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) {
@@ -195,11 +198,6 @@ class Runner {
           (control_.stop_at_step > 0 && w.state().step >= control_.stop_at_step)) {
         p.monitor = monitor.memory();
         p.wall_s += seconds_since(wall_start);
-        if (!checkpoints_) {
-          throw Interrupted(
-              "interrupted during the dry drop: nothing to resume (the drop starts "
-              "again on the next run)");
-        }
         save(w);
         throw Interrupted("interrupted in phase '" + spec.name +
                           "' at t = " + std::to_string(w.time_s()) + " s" +
@@ -263,8 +261,6 @@ class Runner {
       std::filesystem::remove(control_.checkpoint_dir + "/" + previous);
   }
 
-  // Off while the dry world runs: its state is not the one a resume would continue.
-  void enable_checkpoints(bool on) { checkpoints_ = on; }
   void set_history_every(std::uint64_t steps) {
     history_every_ = std::max<std::uint64_t>(1, steps);
   }
@@ -316,7 +312,6 @@ class Runner {
   const RunControl& control_;
   ProcedureProgress& progress_;
   std::uint64_t history_every_ = 1;
-  bool checkpoints_ = true;
 };
 
 void park(World& w, std::size_t b) {
@@ -333,16 +328,20 @@ void release_at(World& w, std::size_t b, double z_m) {
   s.velocity_z_m_per_s = 0.0;
 }
 
-// The dry specimen: loaded from the cache, or dropped, settled and cached.
+// The dry specimen: loaded from the cache, or dropped, settled and cached. With resume_drop,
+// the drop continues from the run's checkpoint (an interrupted drop of a long run).
 void prepare_specimen(const ProcedureDef& def, const RunControl& control, Runner& runner,
-                      World& wet, ProcedureProgress& progress) {
+                      World& wet, ProcedureProgress& progress, bool resume_drop) {
   World dry(procedure_scene(def, true));
   const std::uint64_t key = specimen_key(def, dry);
   char name[64];
   std::snprintf(name, sizeof name, "specimen-%016llx.ckpt", static_cast<unsigned long long>(key));
   const std::string path = control.cache_dir.empty() ? "" : control.cache_dir + "/" + name;
   const std::string record_path = path + ".phase";
-  if (!path.empty() && std::filesystem::exists(path) && std::filesystem::exists(record_path)) {
+  if (resume_drop) {
+    dry.load_checkpoint(control.checkpoint_dir + "/" + progress.checkpoint_file);
+  } else if (!path.empty() && std::filesystem::exists(path) &&
+             std::filesystem::exists(record_path)) {
     try {
       wet.load_checkpoint(path);
       std::ifstream in(record_path);
@@ -364,9 +363,9 @@ void prepare_specimen(const ProcedureDef& def, const RunControl& control, Runner
     }
   }
   PhaseSpec drop{"drop", def.specimen.drop_cap_s, def.specimen.drop_min_s, true, -1};
-  runner.enable_checkpoints(false);
+  // An interruption saves the dry world and the drop's progress (stage kDropStage).
+  progress.stage = kDropStage;
   runner.run_phase(dry, drop, nullptr, nullptr);
-  runner.enable_checkpoints(true);
   if (!path.empty()) {
     std::filesystem::create_directories(control.cache_dir);
     dry.save_checkpoint(path);
@@ -591,9 +590,10 @@ TestResult run_procedure(const ProcedureDef& def, const RunControl& control,
   runner.set_history_every(
       static_cast<std::uint64_t>(std::llround(def.history_interval_s / w.time_step_s())));
   const bool lwd = def.kind == TestKind::kLwd;
-  if (resume) {
-    if (control.checkpoint_dir.empty() || progress.checkpoint_file.empty())
-      throw std::invalid_argument("resume: no checkpoint recorded in the progress");
+  const bool resume_drop = resume && progress.stage == kDropStage;
+  if (resume && (control.checkpoint_dir.empty() || progress.checkpoint_file.empty()))
+    throw std::invalid_argument("resume: no checkpoint recorded in the progress");
+  if (resume && !resume_drop) {
 #ifndef WETBASE_DRY_ONLY
     if (def.liquid_bridge) {  // the bridges as sized when moisture went on
       const auto [lo, hi] =
@@ -605,7 +605,7 @@ TestResult run_procedure(const ProcedureDef& def, const RunControl& control,
 #endif
     w.load_checkpoint(control.checkpoint_dir + "/" + progress.checkpoint_file);
   } else {
-    prepare_specimen(def, control, runner, w, progress);
+    prepare_specimen(def, control, runner, w, progress, resume_drop);
 #ifndef WETBASE_DRY_ONLY
     if (def.liquid_bridge) {
       w.set_moisture(liquid_bridge_law(*def.liquid_bridge, w.state().position_m, w.model().radius_m,

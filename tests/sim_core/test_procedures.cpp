@@ -252,6 +252,38 @@ TEST_CASE("LWD: phases end by their rules, the specimen is cached, and a resumed
   CHECK(resumed.phases.size() == first.phases.size());
 }
 
+TEST_CASE("an interrupted dry drop resumes from its checkpoint", "[procedures][slow]") {
+  // A report-size drop runs for most of an hour: stopping it must lose nothing. The resumed run
+  // continues the drop (stage -1, the dry world's checkpoint) and ends bit-identical to a
+  // straight run, which also drops (its own empty cache).
+  const ProcedureDef def = tiny_procedure(TestKind::kDcp);
+  RunControl straight;
+  straight.cache_dir = fresh_dir("drop-straight-cache");
+  const TestResult first = run_procedure(def, straight);
+  REQUIRE(!first.specimen_from_cache);
+  const double drop_s = first.phases.front().simulated_s;
+
+  RunControl stopping;
+  stopping.cache_dir = fresh_dir("drop-stop-cache");
+  stopping.checkpoint_dir = fresh_dir("drop-stop-run");
+  stopping.stop_at_step = static_cast<std::uint64_t>(0.5 * drop_s / first.dt_s);
+  ProcedureProgress saved;
+  stopping.save_progress = [&](const ProcedureProgress& p) { saved = p; };
+  CHECK_THROWS_AS(run_procedure(def, stopping), Interrupted);
+  REQUIRE(saved.phase.active);
+  CHECK(saved.phase.name == "drop");
+  CHECK(saved.stage == -1);
+  CHECK(!saved.checkpoint_file.empty());
+
+  RunControl resuming = stopping;
+  resuming.stop_at_step = 0;
+  const TestResult resumed = run_procedure(def, resuming, &saved);
+  CHECK(resumed.phases.front().name == "drop");
+  CHECK(resumed.phases.front().simulated_s == first.phases.front().simulated_s);
+  CHECK(resumed.state_hash == first.state_hash);
+  CHECK(resumed.penetrations_mm == first.penetrations_mm);
+}
+
 TEST_CASE("DCP: cone placement, blows and a resumed run", "[procedures][slow]") {
   const ProcedureDef def = tiny_procedure(TestKind::kDcp);
   RunControl control;
