@@ -110,14 +110,14 @@ int bench_command(const std::vector<std::string>& raw) {
       std::fprintf(stderr, "bench: dense bed of %u particles (cache %s)\n", particles,
                    cache_dir.c_str());
       bed = sim::settle_dense_bed(world, cache_dir, progress_line, settle_cap_s);
+      if (!bed.from_cache) {
+        std::fprintf(stderr, "bench: settled in %.1f s wall (%.3f s simulated), cached at %s\n",
+                     bed.settle_wall_s, bed.settle_simulated_s, bed.checkpoint_path.c_str());
+      }
     } else {
       // The same particles at the start of their fall: the loose column (solid fraction 0.3)
       // from rest, where contacts are few and the pair pass matters less than the rest.
       std::fprintf(stderr, "bench: dilute fall of %u particles\n", particles);
-    }
-    if (scene_name == "dense-bed" && !bed.from_cache) {
-      std::fprintf(stderr, "bench: settled in %.1f s wall (%.3f s simulated), cached at %s\n",
-                   bed.settle_wall_s, bed.settle_simulated_s, bed.checkpoint_path.c_str());
     }
     if (!export_path.empty())
       export_bed_csv(world, export_path);

@@ -110,10 +110,6 @@ double uniform01(std::mt19937_64& rng) {
   return static_cast<double>(rng() >> 11) * 0x1.0p-53;
 }
 
-}  // namespace
-
-namespace {
-
 // Spreads the low 21 bits of v so that two zero bits follow each (Morton interleaving).
 std::uint64_t spread_bits(std::uint64_t v) {
   v &= 0x1fffff;

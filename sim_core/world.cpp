@@ -581,19 +581,15 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     flush();
   };
 
-  // Every particle's sum runs in the same order whatever the thread count: gravity, then its
-  // pairs in ascending pair order, then its container and body contacts. So one thread and many
-  // give bit-identical results.
   // Phase 1, each block: gravity; its incoming cross pairs (the second particle's share added,
   // the first's left in the pair's slot); its own pairs, added to both particles.
   // Phase 2, each block, after all of phase 1: the slots of its particles' cross pairs, then
   // their walls and bodies. Every particle's sum runs gravity, pairs in ascending pair order,
   // surfaces, whatever the number of blocks: one thread and many give bit-identical results.
-  const PairPartition& part = partition_;
+  PairPartition& part = partition_;
   const std::size_t blocks = part.own.size();
   if (batches_.size() < blocks)
     batches_.resize(blocks);
-  PairPartition& cross = partition_;
   const auto phase_one = [&](std::size_t b) {
     for (std::uint32_t i = part.block_begin[b]; i < part.block_begin[b + 1]; ++i) {
       s.force_N[i] = m.mass_kg[i] * g;
@@ -604,7 +600,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     evaluate_pairs(
         [&](const auto& visit) {
           for (const auto& [k, slot] : part.incoming[b])
-            visit(k, cross.cross_history_m[slot], slot);
+            visit(k, part.cross_history_m[slot], slot);
         },
         batches_[b],
         [&](std::size_t k, std::uint32_t slot, const Vec3& on_second, const Vec3& torque_first,
@@ -612,8 +608,8 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
           const std::uint32_t j = nl.second[k];
           s.force_N[j] += on_second;
           s.torque_N_m[j] += torque_second;
-          cross.cross_force_on_second_N[slot] = on_second;
-          cross.cross_torque_on_first_N_m[slot] = torque_first;
+          part.cross_force_on_second_N[slot] = on_second;
+          part.cross_torque_on_first_N_m[slot] = torque_first;
         });
     evaluate_pairs(
         [&](const auto& visit) {
@@ -636,14 +632,15 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     for (std::uint32_t i = part.phase_two_begin[b]; i < part.phase_two_begin[b + 1]; ++i) {
       std::uint32_t slot = part.cross_slot_begin[i];
       for (std::uint32_t k = part.cross_begin[i]; k < part.first_offset[i + 1]; ++k, ++slot) {
-        nl.tangential_overlap_m[k] = cross.cross_history_m[slot];
-        // A cross pair out of range this step left no result: it contributes nothing.
+        nl.tangential_overlap_m[k] = part.cross_history_m[slot];
+        // A cross pair out of range this step left no result: it contributes nothing (the
+        // gather's in-range test, repeated here).
         const std::uint32_t j = nl.second[k];
         const double reach = m.radius_m[i] + m.radius_m[j] + range;
         const double dist_sq = norm_sq(x[j] - x[i]);
         if (dist_sq < reach * reach && dist_sq != 0.0) {
-          s.force_N[i] -= cross.cross_force_on_second_N[slot];
-          s.torque_N_m[i] += cross.cross_torque_on_first_N_m[slot];
+          s.force_N[i] -= part.cross_force_on_second_N[slot];
+          s.torque_N_m[i] += part.cross_torque_on_first_N_m[slot];
         }
       }
     }
@@ -778,7 +775,6 @@ double World::elastic_energy_J() const {
   const Model& m = model_;
   const State& s = state_;
   const NeighborList& nl = s.neighbors;
-  const double alpha = m.scene.damping_alpha;
   const auto potential = [](const PairCoefficients& c, double overlap) {
     return 0.4 * c.normal_stiffness * overlap * overlap * std::sqrt(overlap);
   };
@@ -787,21 +783,15 @@ double World::elastic_energy_J() const {
     const std::uint32_t i = nl.first[k], j = nl.second[k];
     const double overlap =
         m.radius_m[i] + m.radius_m[j] - std::sqrt(norm_sq(s.position_m[j] - s.position_m[i]));
-    if (overlap > 0.0) {
-      e += potential(pair_coefficients(m.pair(m.material[i], m.material[j]), m.radius_m[i],
-                                       m.mass_kg[i], m.radius_m[j], m.mass_kg[j], alpha),
-                     overlap);
-    }
+    if (overlap > 0.0)
+      e += potential(nl.coefficients[k], overlap);
   }
   const ContainerDef& box = m.scene.container;
   for (std::size_t i = 0; i < particle_count(); ++i) {
     const double r = m.radius_m[i];
     const auto wall = [&](const SurfaceContact& sc) {
-      if (sc.overlap_m > 0.0) {
-        e += potential(pair_coefficients(m.pair(m.material[i], box.material), r, m.mass_kg[i],
-                                         sc.surface_radius_m, kInfinite, alpha),
-                       sc.overlap_m);
-      }
+      if (sc.overlap_m > 0.0)
+        e += potential(m.wall_coefficients[i], sc.overlap_m);
     };
     if (box.has_floor)
       wall(floor_contact(box, s.position_m[i], r));
