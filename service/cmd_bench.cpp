@@ -80,9 +80,11 @@ int bench_command(const std::vector<std::string>& raw) {
       settle_cap_s = parse_number("--settle-cap", settle_cap_text, 1e-4, 10);
     if (!args.positional().empty())
       throw std::invalid_argument("unexpected argument");
-    if (scene_name != "dense-bed" && scene_name != "dilute-fall") {
-      throw std::invalid_argument("--scene must be one of: dense-bed, dilute-fall (got '" +
-                                  scene_name + "')");
+    if (scene_name != "dense-bed" && scene_name != "dilute-fall" && scene_name != "lwd-cycle" &&
+        scene_name != "dcp-blow") {
+      throw std::invalid_argument(
+          "--scene must be one of: dense-bed, dilute-fall, lwd-cycle, dcp-blow (got '" +
+          scene_name + "')");
     }
     steps = static_cast<std::uint64_t>(parse_count("--steps", steps_text, 1, 1000000000));
     threads = static_cast<int>(parse_count("--threads", threads_text, 1, 256));
@@ -91,21 +93,23 @@ int bench_command(const std::vector<std::string>& raw) {
           static_cast<std::uint32_t>(parse_count("--particles", particles_text, 10, 2000000));
     }
   } catch (const std::invalid_argument& e) {
-    std::fprintf(
-        stderr,
-        "wetbase bench: %s\nusage: wetbase bench [--scene dense-bed|dilute-fall] [--steps N] "
-        "[--threads T] [--json] [--cache-dir DIR] [--particles N] [--settle-cap S]\n"
-        "       [--moisture JSON]  (a scene-format moisture object, applied to the "
-        "settled bed)\n"
-        "       [--export-bed FILE]  (the settled bed as CSV, for another code)\n",
-        e.what());
+    std::fprintf(stderr,
+                 "wetbase bench: %s\nusage: wetbase bench [--scene "
+                 "dense-bed|dilute-fall|lwd-cycle|dcp-blow] "
+                 "[--steps N] "
+                 "[--threads T] [--json] [--cache-dir DIR] [--particles N] [--settle-cap S]\n"
+                 "       [--moisture JSON]  (a scene-format moisture object, applied to the "
+                 "settled bed)\n"
+                 "       [--export-bed FILE]  (the settled bed as CSV, for another code)\n",
+                 e.what());
     return 2;
   }
 
   try {
     sim::World world(sim::dense_bed_scene(particles, threads));
     sim::SettledBed bed;
-    if (scene_name == "dense-bed") {
+    const bool on_settled_bed = scene_name != "dilute-fall";
+    if (on_settled_bed) {
       std::filesystem::create_directories(cache_dir);
       std::fprintf(stderr, "bench: dense bed of %u particles (cache %s)\n", particles,
                    cache_dir.c_str());
@@ -118,6 +122,13 @@ int bench_command(const std::vector<std::string>& raw) {
       // The same particles at the start of their fall: the loose column (solid fraction 0.3)
       // from rest, where contacts are few and the pair pass matters less than the rest.
       std::fprintf(stderr, "bench: dilute fall of %u particles\n", particles);
+    }
+    if (scene_name == "lwd-cycle" || scene_name == "dcp-blow") {
+      // The instrument on the settled bed, its load starting as the warm-up ends.
+      world = sim::World(scene_name == "lwd-cycle" ? sim::lwd_cycle_scene(world)
+                                                   : sim::dcp_blow_scene(world));
+      std::fprintf(stderr, "bench: %s on the settled bed, load from t = %g s\n", scene_name.c_str(),
+                   sim::kInstrumentLoadStartS);
     }
     if (!export_path.empty())
       export_bed_csv(world, export_path);
@@ -154,6 +165,7 @@ int bench_command(const std::vector<std::string>& raw) {
     // Warm-up: caches, page faults and the first rebuilds do not count.
     world.run_steps(std::min<std::uint64_t>(200, steps / 10 + 1));
     const std::uint64_t builds_before = world.state().neighbors.build_count;
+    const double body_start_z_m = world.state().bodies.empty() ? 0.0 : world.state().bodies[0].z_m;
     const auto start = std::chrono::steady_clock::now();
     world.run_steps(steps);
     const double wall =
@@ -179,7 +191,13 @@ int bench_command(const std::vector<std::string>& raw) {
         1000.0 * static_cast<double>(rebuilds) / static_cast<double>(steps);
     out["fill_height_m"] = sim::fill_height_m(world);
     out["state_hash"] = hex64(world.state_hash());
-    out["bed_from_cache"] = scene_name == "dense-bed" ? nlohmann::json(bed.from_cache) : nullptr;
+    out["bed_from_cache"] = on_settled_bed ? nlohmann::json(bed.from_cache) : nullptr;
+    if (!world.state().bodies.empty()) {
+      // How far the plate or cone went down in the timed steps, and its load at the end.
+      const sim::BodyState& body = world.state().bodies[0];
+      out["body_displacement_mm"] = 1e3 * (body_start_z_m - body.z_m);
+      out["body_load_kN"] = 1e-3 * body.load_N;
+    }
     out["moisture"] = moisture_echo;
     if (json_out) {
       std::printf("%s\n", out.dump().c_str());
@@ -194,6 +212,11 @@ int bench_command(const std::vector<std::string>& raw) {
           out["contacts_per_particle"].get<double>(),
           out["neighbor_candidates_per_particle"].get<double>(),
           out["ns_per_contact"].get<double>(), out["rebuilds_per_1000_steps"].get<double>());
+      if (out.contains("body_displacement_mm")) {
+        std::printf("  %s moved down %.4g mm in the timed steps (load at the end %.4g kN)\n",
+                    world.model().scene.bodies[0].name.c_str(),
+                    out["body_displacement_mm"].get<double>(), out["body_load_kN"].get<double>());
+      }
       std::printf("  state hash %s\n", out["state_hash"].get<std::string>().c_str());
     }
     return 0;

@@ -15,11 +15,13 @@ Usage: wetbase <command> [options]
 Commands:
   run SCENE.json [--until SECONDS] [--json]
         Run a scene described in JSON and print its final state summary.
-  bench [--scene dense-bed|dilute-fall] [--steps N] [--threads T] [--json] [--cache-dir DIR]
-        [--particles N] [--settle-cap S] [--moisture JSON] [--export-bed FILE.csv]
+  bench [--scene dense-bed|dilute-fall|lwd-cycle|dcp-blow] [--steps N] [--threads T] [--json]
+        [--cache-dir DIR] [--particles N] [--settle-cap S] [--moisture JSON]
+        [--export-bed FILE.csv]
         Time N steps of a named benchmark scene (particle-steps per second): the settled
         dense bed (built once, falling capped at S s simulated, default 0.25, relaxing at
-        0.4 S, and cached in DIR) or the same particles' dilute fall from the loose column.
+        0.4 S, and cached in DIR), the same particles' dilute fall from the loose column, or
+        the LWD plate's load cycle / the DCP cone's blow on the settled bed.
   demo [--particles 2000] [--threads 2] [--json]
         Drop and settle a few thousand granite spheres in a cylinder; print what was measured.
   lwd | dcp [--preset quick|report] [--scene FILE]

@@ -32,6 +32,19 @@ inline double solid_fraction_below(const World& w, double h_above_floor_m) {
   return volume / (std::numbers::pi * c.cylinder_radius_m * c.cylinder_radius_m * h_above_floor_m);
 }
 
+// Highest particle top, over the particles within reach_m of the axis (all when reach_m <= 0).
+inline double highest_top_m(const World& w, double reach_m) {
+  double top = w.model().scene.container.floor_z_m;
+  const auto& x = w.state().position_m;
+  for (std::size_t i = 0; i < w.particle_count(); ++i) {
+    const double r = w.model().radius_m[i];
+    if (reach_m > 0 && std::hypot(x[i].x, x[i].y) > reach_m + r)
+      continue;
+    top = std::max(top, x[i].z + r);
+  }
+  return top;
+}
+
 // Fill height: mean top (z + r) of the highest 5 % of particles, above the floor.
 inline double fill_height_m(const World& w) {
   std::vector<double> tops(w.particle_count());

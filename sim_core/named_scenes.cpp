@@ -6,6 +6,8 @@
 #include <filesystem>
 
 #include "sim_core/hash.hpp"
+#include "sim_core/measure.hpp"
+#include "sim_core/procedures.hpp"
 #include "sim_core/settle.hpp"
 #include "sim_core/version.hpp"
 
@@ -30,6 +32,50 @@ SceneDef dense_bed_scene(std::uint32_t count, int threads) {
   SceneDef scene = loose_cylinder_scene(class5_mixture(), count, 0.13, 2026);
   scene.time_step_s = 1e-6;
   scene.threads = threads;
+  return scene;
+}
+
+namespace {
+
+SceneDef scene_of_state(const World& w) {
+  SceneDef scene = w.model().scene;
+  const State& s = w.state();
+  for (std::size_t i = 0; i < w.particle_count(); ++i) {
+    scene.particles[i].position_m = s.position_m[i];
+    scene.particles[i].velocity_m_per_s = s.velocity_m_per_s[i];
+    scene.particles[i].angular_velocity_rad_per_s = s.angular_velocity_rad_per_s[i];
+  }
+  scene.bodies.clear();
+  return scene;
+}
+
+}  // namespace
+
+SceneDef lwd_cycle_scene(const World& settled_bed) {
+  SceneDef scene = scene_of_state(settled_bed);
+  const LwdDef lwd;
+  BodyDef plate;
+  plate.name = "plate";
+  plate.shape = BodyShape::kDisc;
+  plate.mass_kg = lwd.plate_mass_kg;
+  plate.outer_radius_m = lwd.plate_radius_m;
+  plate.thickness_m = lwd.plate_thickness_m;
+  plate.reference_z_m = highest_top_m(settled_bed, lwd.plate_radius_m);
+  plate.load = pulse_load(lwd.pulse, kInstrumentLoadStartS);
+  scene.bodies.push_back(plate);
+  return scene;
+}
+
+SceneDef dcp_blow_scene(const World& settled_bed) {
+  SceneDef scene = scene_of_state(settled_bed);
+  const DcpDef dcp;
+  BodyDef cone;
+  cone.name = "cone";
+  cone.shape = BodyShape::kConeRod;
+  cone.mass_kg = dcp.cone_mass_kg;
+  cone.reference_z_m = highest_top_m(settled_bed, cone.rod_radius_m);
+  cone.load = pulse_load(dcp.pulse, kInstrumentLoadStartS);
+  scene.bodies.push_back(cone);
   return scene;
 }
 

@@ -39,6 +39,19 @@ SettledBed settle_dense_bed(World& world, const std::string& cache_dir,
                             void (*progress)(const char*) = nullptr,
                             double fall_cap_s = kDenseBedFallCapS);
 
+// Scenes with an instrument on the settled dense bed (`wetbase bench --scene lwd-cycle|dcp-blow`):
+// the bed's particles, velocities and spins are copied into a new scene (its tangential
+// histories start from zero), the instrument rests on the bed and its load pulse starts at
+// kInstrumentLoadStartS, so that the bench's warm-up (at most 200 steps of 1 us) ends as the
+// load begins.
+inline constexpr double kInstrumentLoadStartS = 2e-4;
+// The report's LWD (section 4.2): the 200 mm, 15 kg steel plate resting on the highest particle
+// under it, one cycle 0 -> 6.28 kN in 20 ms -> 0 in 20 ms.
+SceneDef lwd_cycle_scene(const World& settled_bed);
+// The report's DCP blow (section 4.3): the 13 kg cone-rod on the bed's axis with its tip on the
+// highest particle under the cone, one blow 0 -> 105 kN in 0.05 ms -> 0 in 0.05 ms.
+SceneDef dcp_blow_scene(const World& settled_bed);
+
 // Cache directory: $WETBASE_CACHE_DIR, else $XDG_CACHE_HOME/wetbase, else ~/.cache/wetbase.
 std::string default_cache_dir();
 

@@ -133,19 +133,6 @@ std::uint64_t specimen_key(const ProcedureDef& def, const World& w) {
   return h.h;
 }
 
-// Highest particle top, over the particles within reach_m of the axis (all when reach_m <= 0).
-double highest_top_m(const World& w, double reach_m) {
-  double top = w.model().scene.container.floor_z_m;
-  const auto& x = w.state().position_m;
-  for (std::size_t i = 0; i < w.particle_count(); ++i) {
-    const double r = w.model().radius_m[i];
-    if (reach_m > 0 && std::hypot(x[i].x, x[i].y) > reach_m + r)
-      continue;
-    top = std::max(top, x[i].z + r);
-  }
-  return top;
-}
-
 struct PhaseSpec {
   std::string name;
   double cap_s = 1.0;

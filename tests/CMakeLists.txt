@@ -12,6 +12,7 @@ add_executable(wetbase_tests
   sim_core/test_liquid_bridge.cpp
   sim_core/test_soil_water.cpp
   sim_core/test_stability.cpp
+  sim_core/test_bench_scenes.cpp
   calib/test_translation.cpp
   calib/test_targets.cpp
   calib/test_dem_fit.cpp
@@ -112,3 +113,12 @@ add_test(NAME cli.bench_dilute_fall COMMAND ${WETBASE_EXE} bench --scene dilute-
          --steps 100 --threads 1 --json)
 set_tests_properties(cli.bench_dilute_fall PROPERTIES PASS_REGULAR_EXPRESSION
                      "\"bed_from_cache\":null.*\"scene\":\"dilute-fall\"")
+# The instrument scenes on the cached small bed: the plate and the cone move down under load.
+foreach(instrument_scene lwd-cycle dcp-blow)
+  add_test(NAME cli.bench_${instrument_scene}
+           COMMAND ${WETBASE_EXE} bench --scene ${instrument_scene} --particles 300 --steps 1000
+                   --threads 1 --json --settle-cap 0.02 --cache-dir ${CMAKE_CURRENT_BINARY_DIR}/bench-cache)
+  set_tests_properties(cli.bench_${instrument_scene} PROPERTIES DEPENDS cli.bench_small
+                       PASS_REGULAR_EXPRESSION
+                       "\"body_displacement_mm\":[0-9][0-9.e+-]*,\"body_load_kN\":[0-9.e+-]+.*\"scene\":\"${instrument_scene}\"")
+endforeach()
