@@ -185,6 +185,7 @@ int bench_command(const std::vector<std::string>& raw) {
     out["contacts_per_particle"] = 2.0 * contacts / n;
     out["neighbor_candidates_per_particle"] =
         2.0 * static_cast<double>(world.state().neighbors.size()) / n;
+    out["evaluated_pairs_per_particle"] = 2.0 * static_cast<double>(world.active_pair_count()) / n;
     out["ns_per_contact"] =
         contacts > 0 ? 1e9 * wall / (static_cast<double>(steps) * contacts) : 0.0;
     out["rebuilds_per_1000_steps"] =
@@ -206,12 +207,13 @@ int bench_command(const std::vector<std::string>& raw) {
                   world.particle_count(), static_cast<unsigned long long>(steps), threads,
                   world.time_step_s());
       std::printf(
-          "  %.4g particle-steps/s (%.3f s wall), %.2f contacts and %.2f neighbour "
-          "candidates per particle, %.1f ns per contact, %.2f rebuilds per 1000 steps\n",
+          "  %.4g particle-steps/s (%.3f s wall), %.2f contacts, %.2f neighbour candidates "
+          "(%.2f evaluated) per particle, %.1f ns per contact, %.2f rebuilds per 1000 steps\n",
           out["particle_steps_per_s"].get<double>(), wall,
           out["contacts_per_particle"].get<double>(),
           out["neighbor_candidates_per_particle"].get<double>(),
-          out["ns_per_contact"].get<double>(), out["rebuilds_per_1000_steps"].get<double>());
+          out["evaluated_pairs_per_particle"].get<double>(), out["ns_per_contact"].get<double>(),
+          out["rebuilds_per_1000_steps"].get<double>());
       if (out.contains("body_displacement_mm")) {
         std::printf("  %s moved down %.4g mm in the timed steps (load at the end %.4g kN)\n",
                     world.model().scene.bodies[0].name.c_str(),

@@ -236,6 +236,7 @@ World::World(const SceneDef& scene) {
                          "), or 0 for automatic; got " + fmt(scene.time_step_s) + " s");
   }
   m.skin_m = scene.skin_fraction_of_min_radius * m.min_radius_m;
+  m.active_skin_m = std::min(m.skin_m, kActiveSkinFractionOfMinRadius * m.min_radius_m);
   m.moisture_range_m =
       std::visit([&](const auto& law) { return law.max_range_m(m.max_radius_m); }, scene.moisture);
   m.moisture_speed_bound_m_per_s =
@@ -348,15 +349,28 @@ void World::prepare_pair_pass() {
         std::upper_bound(p.block_begin.begin(), p.block_begin.end(), particle) -
         p.block_begin.begin() - 1);
   };
+  // A pair costs what the force pass spends on it: in full when within the active skin (as
+  // now), next to nothing otherwise (the refiltering, a rare pass).
+  std::vector<double> pair_cost(pairs);
+  {
+    const auto& x = state_.position_m;
+    for (std::size_t k = 0; k < pairs; ++k) {
+      const std::uint32_t i = nl.first[k], j = nl.second[k];
+      const double reach = m.radius_m[i] + m.radius_m[j] + m.moisture_range_m + m.active_skin_m;
+      pair_cost[k] = norm_sq(x[j] - x[i]) < reach * reach ? 1.0 : 0.05;
+    }
+  }
   for (std::size_t i = 0; i < n; ++i)
-    cost[i] = 1.0 + (p.first_offset[i + 1] - p.first_offset[i]);
+    cost[i] = 1.0;
+  for (std::size_t k = 0; k < pairs; ++k)
+    cost[nl.first[k]] += pair_cost[k];
   split();
   if (blocks > 1) {
     for (std::size_t i = 0; i < n; ++i)
       cost[i] = 1.0;
     for (std::size_t k = 0; k < pairs; ++k) {
       const bool cross = block_of(nl.first[k]) != block_of(nl.second[k]);
-      cost[cross ? nl.second[k] : nl.first[k]] += 1.0;
+      cost[cross ? nl.second[k] : nl.first[k]] += pair_cost[k];
     }
     split();
   }
@@ -390,6 +404,10 @@ void World::prepare_pair_pass() {
   }
   p.cross_force_on_second_N.assign(slot, Vec3{});
   p.cross_torque_on_first_N_m.assign(slot, Vec3{});
+  p.active_own.resize(blocks);
+  p.active_incoming.resize(blocks);
+  p.position_at_filter_m.resize(n);
+  p.filter_pending = true;
 
   // The second phase (cross-pair slots, walls, bodies) touches only each particle's own sums,
   // so it has its own split, balanced by its own work: about 15 instructions per particle, 20
@@ -590,7 +608,39 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   const std::size_t blocks = part.own.size();
   if (batches_.size() < blocks)
     batches_.resize(blocks);
+  // Block b's pairs within the active skin of their range; a pair left out is out of range, so
+  // its history is cleared as the force pass would clear it.
+  const auto filter_pairs = [&](std::size_t b) {
+    const auto within = [&](std::uint32_t k) {
+      const std::uint32_t i = nl.first[k], j = nl.second[k];
+      const double reach = m.radius_m[i] + m.radius_m[j] + range + m.active_skin_m;
+      return norm_sq(x[j] - x[i]) < reach * reach;
+    };
+    auto& own = part.active_own[b];
+    own.clear();
+    for (const auto& [begin, end] : part.own[b]) {
+      for (std::uint32_t k = begin; k < end; ++k) {
+        if (within(k))
+          own.push_back(k);
+        else
+          nl.tangential_overlap_m[k] = Vec3{};
+      }
+    }
+    auto& incoming = part.active_incoming[b];
+    incoming.clear();
+    for (const auto& [k, slot] : part.incoming[b]) {
+      if (within(k))
+        incoming.push_back({k, slot});
+      else
+        part.cross_history_m[slot] = Vec3{};
+    }
+    for (std::uint32_t i = part.block_begin[b]; i < part.block_begin[b + 1]; ++i)
+      part.position_at_filter_m[i] = x[i];
+  };
+  const bool filter = part.filter_pending;
   const auto phase_one = [&](std::size_t b) {
+    if (filter)
+      filter_pairs(b);
     for (std::uint32_t i = part.block_begin[b]; i < part.block_begin[b + 1]; ++i) {
       s.force_N[i] = m.mass_kg[i] * g;
       s.torque_N_m[i] = Vec3{};
@@ -599,7 +649,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     // no cache line is written by two threads.
     evaluate_pairs(
         [&](const auto& visit) {
-          for (const auto& [k, slot] : part.incoming[b])
+          for (const auto& [k, slot] : part.active_incoming[b])
             visit(k, part.cross_history_m[slot], slot);
         },
         batches_[b],
@@ -613,10 +663,8 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
         });
     evaluate_pairs(
         [&](const auto& visit) {
-          for (const auto& [begin, end] : part.own[b]) {
-            for (std::uint32_t k = begin; k < end; ++k)
-              visit(k, nl.tangential_overlap_m[k], k);
-          }
+          for (std::uint32_t k : part.active_own[b])
+            visit(k, nl.tangential_overlap_m[k], k);
         },
         batches_[b],
         [&](std::size_t k, std::uint32_t, const Vec3& on_second, const Vec3& torque_first,
@@ -669,6 +717,8 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     }
   }
 
+  part.filter_pending = false;
+
   // Body forces: fixed-order sums, so independent of the thread count.
   for (std::size_t b = 0; b < body_count; ++b) {
     double total = 0.0;
@@ -697,15 +747,37 @@ void World::step() {
   const NeighborList& nl = s.neighbors;
   const bool list_matches = nl.position_at_build_m.size() == s.position_m.size();
   const double limit_sq = 0.25 * m.skin_m * m.skin_m;
-  bool moved = false;
-#pragma omp parallel for schedule(static) reduction(|| : moved) num_threads(m.scene.threads)
-  for (std::int64_t ii = 0; ii < n; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    s.velocity_m_per_s[i] += (half * m.inv_mass_per_kg[i]) * s.force_N[i];
-    s.angular_velocity_rad_per_s[i] += (half * m.inv_inertia_per_kg_m2[i]) * s.torque_N_m[i];
-    s.position_m[i] += dt * s.velocity_m_per_s[i];
-    if (list_matches)
-      moved = moved || norm_sq(s.position_m[i] - nl.position_at_build_m[i]) > limit_sq;
+  // 0.45, not 0.5: two particles each within it of where they were filtered come at most 0.9
+  // active skins closer, which leaves the round-off of the filter's test far behind.
+  const double active_limit_sq = 0.45 * 0.45 * m.active_skin_m * m.active_skin_m;
+  const std::vector<Vec3>& at_filter = partition_.position_at_filter_m;
+  const bool filter_matches = list_matches && at_filter.size() == s.position_m.size();
+  // Each thread drifts the particles it gave their second half kick (the partition's second
+  // split), so that their velocity and force lines stay in its cache; results do not depend on
+  // the split.
+  const int threads = m.scene.threads;
+  const std::vector<std::uint32_t>& split = partition_.phase_two_begin;
+  const bool split_matches = filter_matches &&
+                             split.size() == static_cast<std::size_t>(threads) + 1 &&
+                             split.back() == static_cast<std::uint32_t>(n);
+  bool moved = false, moved_active = false;
+#pragma omp parallel reduction(|| : moved, moved_active) num_threads(threads)
+  {
+    const std::int64_t t = omp_get_thread_num(), team = omp_get_num_threads();
+    const bool own_split = split_matches && team == threads;
+    const std::int64_t begin = own_split ? split[static_cast<std::size_t>(t)] : n * t / team;
+    const std::int64_t end =
+        own_split ? split[static_cast<std::size_t>(t) + 1] : n * (t + 1) / team;
+    for (std::int64_t ii = begin; ii < end; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      s.velocity_m_per_s[i] += (half * m.inv_mass_per_kg[i]) * s.force_N[i];
+      s.angular_velocity_rad_per_s[i] += (half * m.inv_inertia_per_kg_m2[i]) * s.torque_N_m[i];
+      s.position_m[i] += dt * s.velocity_m_per_s[i];
+      if (filter_matches) {
+        moved = moved || norm_sq(s.position_m[i] - nl.position_at_build_m[i]) > limit_sq;
+        moved_active = moved_active || norm_sq(s.position_m[i] - at_filter[i]) > active_limit_sq;
+      }
+    }
   }
   for (std::size_t b = 0; b < s.bodies.size(); ++b) {
     BodyState& bs = s.bodies[b];
@@ -718,8 +790,10 @@ void World::step() {
   s.time_s += dt;
   ++s.step;
 
-  if (rebuild_pending_ || !list_matches || moved)
+  if (rebuild_pending_ || !filter_matches || moved)
     rebuild_neighbors();
+  else if (moved_active)
+    partition_.filter_pending = true;
   // Forces, and the particles' second half kick in the same pass.
   compute_forces(true);
 
@@ -799,6 +873,13 @@ double World::elastic_energy_J() const {
       wall(cylinder_contact(box, s.position_m[i], r));
   }
   return e;
+}
+
+std::size_t World::active_pair_count() const {
+  std::size_t count = 0;
+  for (std::size_t b = 0; b < partition_.active_own.size(); ++b)
+    count += partition_.active_own[b].size() + partition_.active_incoming[b].size();
+  return count;
 }
 
 std::size_t World::contact_count() const {

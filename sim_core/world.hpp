@@ -37,6 +37,11 @@ class SimulationError : public std::runtime_error {
 // mjModel): per-particle constants, mixed material pairs, geometry, force laws, the step.
 // Largest explicit time step accepted, as a multiple of the automatic estimate.
 inline constexpr int kMaxStepOverAutomatic = 5;
+// Active skin as a fraction of the smallest radius. On the settled dense bed 0.05 leaves 5.50
+// of the 7.60 listed pairs per particle to evaluate (4.47 in contact) and 12.9 % fewer
+// instructions than the whole list; narrower still gains little, and refilters more often in
+// motion (docs/performance.md). Results do not depend on it.
+inline constexpr double kActiveSkinFractionOfMinRadius = 0.05;
 
 struct Model {
   SceneDef scene;  // the definition it was built from (bodies, container, laws, settings)
@@ -59,7 +64,10 @@ struct Model {
   StableStep stable_step;  // the automatic estimate, reported even when overridden
   double min_radius_m = 0.0;
   double max_radius_m = 0.0;
-  double skin_m = 0.0;            // Verlet skin
+  double skin_m = 0.0;  // Verlet skin
+  // Narrower skin of the pairs each step evaluates: the listed pairs within it of their range
+  // at the last filtering (min(skin, kActiveSkinFractionOfMinRadius r_min)).
+  double active_skin_m = 0.0;
   double moisture_range_m = 0.0;  // largest gap with a moisture force (0 when dry)
   // Upper bound on the relative speed the moisture force alone can give two of the smallest
   // particles (its largest force over its whole range); the health check's speed limit is
@@ -155,6 +163,8 @@ class World {
   // frictionless, body-free scenes).
   double elastic_energy_J() const;
   std::size_t contact_count() const;  // particle-particle pairs with overlap > 0
+  // Listed pairs the force pass visited at the last step (those within the active skin).
+  std::size_t active_pair_count() const;
   const Health& last_health() const { return health_; }
   // Runs the health check now; throws SimulationError when it fails.
   void check_health();
@@ -202,6 +212,15 @@ class World {
     std::vector<Vec3> cross_history_m;
     std::vector<Vec3> cross_force_on_second_N;
     std::vector<Vec3> cross_torque_on_first_N_m;
+    // The pairs the force pass visits, per block (own pairs, incoming (pair, slot)): those
+    // within the active skin of their range when filtered, in ascending pair order. Refiltered
+    // after every list build and when a particle has moved 0.45 active skins since the last
+    // filtering, so no pair left out can come into range before the next: the forces are those
+    // of the whole list, bit for bit.
+    std::vector<std::vector<std::uint32_t>> active_own;
+    std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> active_incoming;
+    std::vector<Vec3> position_at_filter_m;
+    bool filter_pending = true;
   };
   PairPartition partition_;
   std::vector<ContactBatch> batches_;  // kernel scratch, one per thread
