@@ -32,8 +32,8 @@ Commands:
         The report's virtual LWD / DCP test: drop (cached), moisture, compaction, loading.
         --out DIR writes result.json, history.csv, procedure.json and checkpoints; Ctrl-C
         saves one and --resume DIR continues it. See docs/virtual-tests.md, docs/moisture.md.
-  study accuracy --test lwd|dcp [--preset quick | --scene FILE] [--ladder quick|step|history|ci]
-        [--seeds N] [--out DIR] [--json]
+  study accuracy --test lwd|dcp [--preset quick | --scene FILE]
+        [--ladder quick|step|size|history|ci] [--seeds N] [--out DIR] [--json]
         One test at a ladder of numerical settings against the finest, beside the seed
         spread. See docs/accuracy.md.
   fit --results FILE.jsonl [--table TARGETS.csv] [--out FIT.json] [--json]
