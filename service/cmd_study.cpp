@@ -85,6 +85,11 @@ std::vector<Setting> ladder(const std::string& name, const sim::ProcedureDef& ba
           }
         }};
   };
+  // The settle tolerance and the loose start alone, the tightest tolerance as the reference (for
+  // replicate seeds of the knobs that cost little).
+  if (name == "settle")
+    return {settle(0.5), settle(1.0), settle(2.0),
+            start(base.specimen.start_solid_fraction >= 0.2 ? 0.1 : 0.3)};
   if (name == "size")
     return {size(2.0), size(std::cbrt(4.0)), size(std::cbrt(2.0)), size(1.0)};
   if (name == "history")
@@ -98,8 +103,8 @@ std::vector<Setting> ladder(const std::string& name, const sim::ProcedureDef& ba
             settle(2.0),
             // the other loose start: tall suspension (the report's) for a compact preset
             start(base.specimen.start_solid_fraction >= 0.2 ? 0.1 : 0.3)};
-  throw std::invalid_argument("--ladder must be quick, step, size, history or ci (got '" + name +
-                              "')");
+  throw std::invalid_argument("--ladder must be quick, step, settle, size, history or ci (got '" +
+                              name + "')");
 }
 
 struct Outcome {
@@ -212,12 +217,12 @@ int study_command(const std::vector<std::string>& raw) {
     std::fprintf(stderr, "wetbase study: %s\n", e.what());
     return 2;
   } catch (const std::invalid_argument& e) {
-    std::fprintf(
-        stderr,
-        "wetbase study: %s\nusage: wetbase study accuracy --test lwd|dcp "
-        "[--preset quick|report | --scene FILE] [--ladder quick|step|size|history|ci] [--seeds N]\n"
-        "       [--seeds-per-setting K] [--out DIR] [--cache-dir DIR] [--json]\n",
-        e.what());
+    std::fprintf(stderr,
+                 "wetbase study: %s\nusage: wetbase study accuracy --test lwd|dcp "
+                 "[--preset quick|report | --scene FILE] [--ladder "
+                 "quick|step|settle|size|history|ci] [--seeds N]\n"
+                 "       [--seeds-per-setting K] [--out DIR] [--cache-dir DIR] [--json]\n",
+                 e.what());
     return 2;
   }
 

@@ -33,7 +33,7 @@ Commands:
         --out DIR writes result.json, history.csv, procedure.json and checkpoints; Ctrl-C
         saves one and --resume DIR continues it. See docs/virtual-tests.md, docs/moisture.md.
   study accuracy --test lwd|dcp [--preset quick | --scene FILE]
-        [--ladder quick|step|size|history|ci] [--seeds N] [--out DIR] [--json]
+        [--ladder quick|step|settle|size|history|ci] [--seeds N] [--out DIR] [--json]
         One test at a ladder of numerical settings against the finest, beside the seed
         spread. See docs/accuracy.md.
   fit --results FILE.jsonl [--table TARGETS.csv] [--out FIT.json] [--json]
