@@ -49,10 +49,20 @@ SceneDef scene_of_state(const World& w) {
   return scene;
 }
 
+// The bed with the instrument resting on its highest particle within reach_m of the axis and
+// loaded by the pulse from kInstrumentLoadStartS.
+SceneDef with_instrument(const World& settled_bed, BodyDef instrument, double reach_m,
+                         const TriangularPulse& pulse) {
+  SceneDef scene = scene_of_state(settled_bed);
+  instrument.reference_z_m = highest_top_m(settled_bed, reach_m);
+  instrument.load = pulse_load(pulse, kInstrumentLoadStartS);
+  scene.bodies.push_back(instrument);
+  return scene;
+}
+
 }  // namespace
 
 SceneDef lwd_cycle_scene(const World& settled_bed) {
-  SceneDef scene = scene_of_state(settled_bed);
   const LwdDef lwd;
   BodyDef plate;
   plate.name = "plate";
@@ -60,23 +70,16 @@ SceneDef lwd_cycle_scene(const World& settled_bed) {
   plate.mass_kg = lwd.plate_mass_kg;
   plate.outer_radius_m = lwd.plate_radius_m;
   plate.thickness_m = lwd.plate_thickness_m;
-  plate.reference_z_m = highest_top_m(settled_bed, lwd.plate_radius_m);
-  plate.load = pulse_load(lwd.pulse, kInstrumentLoadStartS);
-  scene.bodies.push_back(plate);
-  return scene;
+  return with_instrument(settled_bed, plate, lwd.plate_radius_m, lwd.pulse);
 }
 
 SceneDef dcp_blow_scene(const World& settled_bed) {
-  SceneDef scene = scene_of_state(settled_bed);
   const DcpDef dcp;
   BodyDef cone;
   cone.name = "cone";
   cone.shape = BodyShape::kConeRod;
   cone.mass_kg = dcp.cone_mass_kg;
-  cone.reference_z_m = highest_top_m(settled_bed, cone.rod_radius_m);
-  cone.load = pulse_load(dcp.pulse, kInstrumentLoadStartS);
-  scene.bodies.push_back(cone);
-  return scene;
+  return with_instrument(settled_bed, cone, cone.rod_radius_m, dcp.pulse);
 }
 
 std::string default_cache_dir() {
