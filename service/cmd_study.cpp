@@ -85,11 +85,12 @@ std::vector<Setting> ladder(const std::string& name, const sim::ProcedureDef& ba
           }
         }};
   };
+  // The other loose start: tall suspension (the report's) for a compact preset, and back.
+  const Setting other_start = start(base.specimen.start_solid_fraction >= 0.2 ? 0.1 : 0.3);
   // The settle tolerance and the loose start alone, the tightest tolerance as the reference (for
   // replicate seeds of the knobs that cost little).
   if (name == "settle")
-    return {settle(0.5), settle(1.0), settle(2.0),
-            start(base.specimen.start_solid_fraction >= 0.2 ? 0.1 : 0.3)};
+    return {settle(0.5), settle(1.0), settle(2.0), other_start};
   if (name == "size")
     return {size(2.0), size(std::cbrt(4.0)), size(std::cbrt(2.0)), size(1.0)};
   if (name == "history")
@@ -99,10 +100,8 @@ std::vector<Setting> ladder(const std::string& name, const sim::ProcedureDef& ba
   if (name == "step")
     return {step(0.25), step(0.5), step(1.0), step(2.0)};
   if (name == "quick")
-    return {step(0.25), step(0.5), step(1.0), step(2.0), skin(0.2), skin(0.8), settle(0.5),
-            settle(2.0),
-            // the other loose start: tall suspension (the report's) for a compact preset
-            start(base.specimen.start_solid_fraction >= 0.2 ? 0.1 : 0.3)};
+    return {step(0.25), step(0.5),   step(1.0),   step(2.0),  skin(0.2),
+            skin(0.8),  settle(0.5), settle(2.0), other_start};
   throw std::invalid_argument("--ladder must be quick, step, settle, size, history or ci (got '" +
                               name + "')");
 }

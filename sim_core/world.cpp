@@ -55,6 +55,15 @@ void validate_moisture(const SceneDef& s) {
   (void)s;
 }
 
+// Are the centres of listed pair k closer than r_i + r_j + gap_m (the active-pair filter's
+// test, and its estimate of the force pass's work)?
+bool pair_within(const NeighborList& nl, const std::vector<Vec3>& x,
+                 const std::vector<double>& radius_m, std::size_t k, double gap_m) {
+  const std::uint32_t i = nl.first[k], j = nl.second[k];
+  const double reach = radius_m[i] + radius_m[j] + gap_m;
+  return norm_sq(x[j] - x[i]) < reach * reach;
+}
+
 double smallest_mass(const Model& m) {
   return m.mass_kg.empty() ? 1.0 : *std::min_element(m.mass_kg.begin(), m.mass_kg.end());
 }
@@ -352,13 +361,11 @@ void World::prepare_pair_pass() {
   // A pair costs what the force pass spends on it: in full when within the active skin (as
   // now), next to nothing otherwise (the refiltering, a rare pass).
   std::vector<double> pair_cost(pairs);
-  {
-    const auto& x = state_.position_m;
-    for (std::size_t k = 0; k < pairs; ++k) {
-      const std::uint32_t i = nl.first[k], j = nl.second[k];
-      const double reach = m.radius_m[i] + m.radius_m[j] + m.moisture_range_m + m.active_skin_m;
-      pair_cost[k] = norm_sq(x[j] - x[i]) < reach * reach ? 1.0 : 0.05;
-    }
+  for (std::size_t k = 0; k < pairs; ++k) {
+    pair_cost[k] =
+        pair_within(nl, state_.position_m, m.radius_m, k, m.moisture_range_m + m.active_skin_m)
+            ? 1.0
+            : 0.05;
   }
   for (std::size_t i = 0; i < n; ++i)
     cost[i] = 1.0;
@@ -612,9 +619,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   // its history is cleared as the force pass would clear it.
   const auto filter_pairs = [&](std::size_t b) {
     const auto within = [&](std::uint32_t k) {
-      const std::uint32_t i = nl.first[k], j = nl.second[k];
-      const double reach = m.radius_m[i] + m.radius_m[j] + range + m.active_skin_m;
-      return norm_sq(x[j] - x[i]) < reach * reach;
+      return pair_within(nl, x, m.radius_m, k, range + m.active_skin_m);
     };
     auto& own = part.active_own[b];
     own.clear();
@@ -752,31 +757,18 @@ void World::step() {
   const double active_limit_sq = 0.45 * 0.45 * m.active_skin_m * m.active_skin_m;
   const std::vector<Vec3>& at_filter = partition_.position_at_filter_m;
   const bool filter_matches = list_matches && at_filter.size() == s.position_m.size();
-  // Each thread drifts the particles it gave their second half kick (the partition's second
-  // split), so that their velocity and force lines stay in its cache; results do not depend on
-  // the split.
-  const int threads = m.scene.threads;
-  const std::vector<std::uint32_t>& split = partition_.phase_two_begin;
-  const bool split_matches = filter_matches &&
-                             split.size() == static_cast<std::size_t>(threads) + 1 &&
-                             split.back() == static_cast<std::uint32_t>(n);
   bool moved = false, moved_active = false;
-#pragma omp parallel reduction(|| : moved, moved_active) num_threads(threads)
-  {
-    const std::int64_t t = omp_get_thread_num(), team = omp_get_num_threads();
-    const bool own_split = split_matches && team == threads;
-    const std::int64_t begin = own_split ? split[static_cast<std::size_t>(t)] : n * t / team;
-    const std::int64_t end =
-        own_split ? split[static_cast<std::size_t>(t) + 1] : n * (t + 1) / team;
-    for (std::int64_t ii = begin; ii < end; ++ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
-      s.velocity_m_per_s[i] += (half * m.inv_mass_per_kg[i]) * s.force_N[i];
-      s.angular_velocity_rad_per_s[i] += (half * m.inv_inertia_per_kg_m2[i]) * s.torque_N_m[i];
-      s.position_m[i] += dt * s.velocity_m_per_s[i];
-      if (filter_matches) {
-        moved = moved || norm_sq(s.position_m[i] - nl.position_at_build_m[i]) > limit_sq;
-        moved_active = moved_active || norm_sq(s.position_m[i] - at_filter[i]) > active_limit_sq;
-      }
+#pragma omp parallel for schedule(static) reduction(||                     \
+                                                    : moved, moved_active) \
+    num_threads(m.scene.threads)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    s.velocity_m_per_s[i] += (half * m.inv_mass_per_kg[i]) * s.force_N[i];
+    s.angular_velocity_rad_per_s[i] += (half * m.inv_inertia_per_kg_m2[i]) * s.torque_N_m[i];
+    s.position_m[i] += dt * s.velocity_m_per_s[i];
+    if (filter_matches) {
+      moved = moved || norm_sq(s.position_m[i] - nl.position_at_build_m[i]) > limit_sq;
+      moved_active = moved_active || norm_sq(s.position_m[i] - at_filter[i]) > active_limit_sq;
     }
   }
   for (std::size_t b = 0; b < s.bodies.size(); ++b) {
