@@ -116,6 +116,20 @@ json test_result_json(const sim::TestResult& r, const sim::ProcedureDef& def) {
   out["simulated_s"] = r.simulated_s;
   out["wall_s"] = r.wall_s;
   out["phases"] = phases_json(r.phases);
+  if (r.hold) {
+    const sim::HoldSummary& h = *r.hold;
+    out["hold"] = {{"start_s", h.start_s},
+                   {"end_s", h.end_s},
+                   {"rows", h.rows},
+                   {"finite", h.finite},
+                   {"kinetic_energy_start_J", h.kinetic_energy_start_J},
+                   {"kinetic_energy_max_J", h.kinetic_energy_max_J},
+                   {"kinetic_energy_first_quarter_J", h.kinetic_energy_first_quarter_J},
+                   {"kinetic_energy_last_quarter_J", h.kinetic_energy_last_quarter_J},
+                   {"mean_height_change_mm", h.mean_height_change_mm},
+                   {"instrument_height_change_mm", number_or_null(h.instrument_height_change_mm)},
+                   {"largest_mean_speed_m_per_s", h.largest_mean_speed_m_per_s}};
+  }
   out["seed"] = r.seed;
   out["threads"] = r.threads;
   out["state_hash"] = hex64(r.state_hash);
@@ -131,7 +145,8 @@ json progress_json(const sim::ProcedureProgress& p) {
     rows.push_back({h.time_s, h.mean_height_m, h.mean_speed_m_per_s,
                     number_or_null(h.solid_fraction), number_or_null(h.compactor_z_m),
                     h.compactor_velocity_m_per_s, number_or_null(h.instrument_z_m),
-                    h.instrument_velocity_m_per_s, h.load_N, h.phase});
+                    h.instrument_velocity_m_per_s, h.load_N, h.phase,
+                    number_or_null(h.kinetic_energy_J)});
   }
   json frames = json::array();
   for (const sim::VtkFrame& f : p.vtk_frames)
@@ -240,7 +255,8 @@ sim::ProcedureProgress progress_from_json(const json& j) {
   for (const json& r : j.at("history")) {
     p.history.push_back({r.at(0).get<double>(), r.at(1).get<double>(), r.at(2).get<double>(),
                          num(r.at(3)), num(r.at(4)), r.at(5).get<double>(), num(r.at(6)),
-                         r.at(7).get<double>(), r.at(8).get<double>(), r.at(9).get<std::string>()});
+                         r.at(7).get<double>(), r.at(8).get<double>(), r.at(9).get<std::string>(),
+                         r.size() > 10 ? num(r.at(10)) : NAN});  // older runs: no energy
   }
   for (const json& f : j.at("vtk_frames"))
     p.vtk_frames.push_back({f.at(0).get<double>(), f.at(1).get<std::string>()});
@@ -267,7 +283,8 @@ std::string history_csv(const std::vector<sim::HistoryRow>& rows) {
   std::ostringstream out;
   out.precision(9);
   out << "time_s,phase,mean_height_m,mean_speed_m_per_s,solid_fraction,compactor_z_m,"
-         "compactor_velocity_m_per_s,instrument_z_m,instrument_velocity_m_per_s,load_N\n";
+         "compactor_velocity_m_per_s,instrument_z_m,instrument_velocity_m_per_s,load_N,"
+         "kinetic_energy_J\n";
   const auto cell = [&](double v) {
     if (std::isfinite(v))
       out << v;
@@ -280,7 +297,9 @@ std::string history_csv(const std::vector<sim::HistoryRow>& rows) {
     cell(h.compactor_z_m);
     out << ',' << h.compactor_velocity_m_per_s << ',';
     cell(h.instrument_z_m);
-    out << ',' << h.instrument_velocity_m_per_s << ',' << h.load_N << '\n';
+    out << ',' << h.instrument_velocity_m_per_s << ',' << h.load_N << ',';
+    cell(h.kinetic_energy_J);
+    out << '\n';
   }
   return out.str();
 }
@@ -316,7 +335,7 @@ std::string usage(const char* name) {
          "         [--suction-kPa T | --moisture-pct W] [--grading-number GN]  (hybrid)\n"
          "         [--friction MU] [--seed N] [--threads T (default 1)] [--out DIR] [--vtk N] "
          "[--resume DIR]\n"
-         "         [--cache-dir DIR] [--stop-at-step N] [--json]\n";
+         "         [--cache-dir DIR] [--stop-at-step N] [--hold-until SECONDS] [--json]\n";
 }
 
 int test_command(sim::TestKind kind, const std::vector<std::string>& raw) {
@@ -324,7 +343,7 @@ int test_command(sim::TestKind kind, const std::vector<std::string>& raw) {
   Args args(raw);
   bool json_out = false;
   std::string preset = "quick", scene_file, model, friction_text, seed_text, threads_text, out_dir,
-              vtk_text, resume_dir, cache_dir = sim::default_cache_dir(), stop_text;
+              vtk_text, resume_dir, cache_dir = sim::default_cache_dir(), stop_text, hold_text;
   std::map<std::string, std::string> moisture_text;  // by field of the moisture object
   bool include_suspect = false;
   sim::ProcedureDef def;
@@ -353,6 +372,7 @@ int test_command(sim::TestKind kind, const std::vector<std::string>& raw) {
     args.value("--resume", resume_dir);
     args.value("--cache-dir", cache_dir);
     args.value("--stop-at-step", stop_text);
+    args.value("--hold-until", hold_text);
     if (!args.positional().empty())
       throw std::invalid_argument("unexpected argument");
   } catch (const std::invalid_argument& e) {
@@ -445,6 +465,9 @@ int test_command(sim::TestKind kind, const std::vector<std::string>& raw) {
       // thread's barriers cost more than it computes (quick LWD, seed 1: 34 s on 1 thread,
       // 57 s on 2, same state hash; docs/virtual-tests.md). Sweeps run points side by side.
       def.laws.threads = 1;
+    // The hold only extends the run's end, so a resumed (even a finished) run may be given one.
+    if (!hold_text.empty())
+      def.hold_until_s = parse_number("--hold-until", hold_text, 0.0, 100.0);
     if (!vtk_text.empty()) {
       vtk_every = static_cast<std::uint64_t>(parse_count("--vtk", vtk_text, 1, 1000000000));
       if (out_dir.empty())
@@ -492,7 +515,7 @@ int test_command(sim::TestKind kind, const std::vector<std::string>& raw) {
   if (!out_dir.empty()) {
     try {
       std::filesystem::create_directories(out_dir);
-      if (!resuming)
+      if (!resuming || !hold_text.empty())
         write_atomically(out_dir + "/procedure.json", procedure_to_json(def).dump(2) + "\n");
     } catch (const std::exception& e) {
       return fail_input("--out", e.what());

@@ -28,10 +28,13 @@ Commands:
         [--moisture-model none|suction|exponential|liquid-bridge|composition|hybrid]
         [--suction-kPa T] [--moisture-pct W] [--surface-tension-factor G]
         [--moisture-vol-pct W --silt-pct S] [--grading-number GN] [--friction MU] [--seed N]
-        [--threads T] [--out DIR] [--vtk N] [--resume DIR] [--cache-dir DIR] [--json]
+        [--threads T] [--out DIR] [--vtk N] [--resume DIR] [--cache-dir DIR]
+        [--hold-until SECONDS] [--json]
         The report's virtual LWD / DCP test: drop (cached), moisture, compaction, loading.
         --out DIR writes result.json, history.csv, procedure.json and checkpoints; Ctrl-C
-        saves one and --resume DIR continues it. See docs/virtual-tests.md, docs/moisture.md.
+        saves one and --resume DIR continues it. --hold-until T then lets the specimen rest
+        to T s simulated and reports whether it stays at rest (also on a finished run's
+        --resume). See docs/virtual-tests.md, docs/moisture.md, docs/accuracy.md.
   study accuracy --test lwd|dcp [--preset quick | --scene FILE]
         [--ladder quick|step|settle|size|history|ci] [--seeds N] [--out DIR] [--json]
         One test at a ladder of numerical settings against the finest, beside the seed

@@ -25,8 +25,10 @@ constexpr double kRimClearanceM = 0.5e-3;  // lid / surcharge radius = cylinder 
 
 // Stages, in order. LWD: compaction, lid removal, plate placement, load cycles, done.
 // DCP: compaction, cone placement, blows, done.
-enum LwdStage { kLwdCompaction, kLwdLidRemoval, kLwdPlacement, kLwdCycles, kLwdDone };
-enum DcpStage { kDcpCompaction, kDcpPlacement, kDcpBlows, kDcpDone };
+// The hold comes last before done, so a finished run's progress (saved before the hold
+// existed, with stage "done" = today's hold) resumes into it when given a hold_until_s.
+enum LwdStage { kLwdCompaction, kLwdLidRemoval, kLwdPlacement, kLwdCycles, kLwdHold, kLwdDone };
+enum DcpStage { kDcpCompaction, kDcpPlacement, kDcpBlows, kDcpHold, kDcpDone };
 // Before compaction, both tests: the dry drop is running. Its checkpoints hold the dry world,
 // whose particles and bodies are the wet world's (procedure_scene), so a resume continues it.
 constexpr int kDropStage = -1;
@@ -267,6 +269,7 @@ class Runner {
     row.instrument_z_m = ins.held && ins.z_m >= kParkedHeightM ? NAN : ins.z_m - floor;
     row.instrument_velocity_m_per_s = ins.velocity_z_m_per_s;
     row.load_N = ins.load_N + c.load_N;
+    row.kinetic_energy_J = w.kinetic_energy_J();
     // Solid fraction below the disc resting on the bed: plate, else lid / surcharge.
     double below = NAN;
     if (def_.kind == TestKind::kLwd && !std::isnan(row.instrument_z_m))
@@ -468,6 +471,8 @@ void validate_procedure(const ProcedureDef& def) {
           "at least 2 (0: particles, 1: steel of the container and instruments)",
           static_cast<double>(def.laws.materials.size()));
   require(def.history_interval_s > 0, "history_interval_s", "> 0", def.history_interval_s);
+  require(def.hold_until_s >= 0 && def.hold_until_s <= 100, "hold_until_s", "in [0, 100] s",
+          def.hold_until_s);
   if (def.kind == TestKind::kLwd) {
     const LwdDef& l = def.lwd;
     require(l.plate_radius_m > 0 && l.plate_radius_m < s.cylinder_radius_m, "plate_diameter_mm",
@@ -565,6 +570,40 @@ ProcedureDef procedure_preset(TestKind kind, const std::string& preset) {
     def.compaction.thickness_m = def.dcp.surcharge_depth_m;
   }
   return def;
+}
+
+std::optional<HoldSummary> summarize_hold(const std::vector<HistoryRow>& history) {
+  std::vector<const HistoryRow*> rows;
+  for (const HistoryRow& h : history) {
+    if (h.phase.starts_with("hold "))
+      rows.push_back(&h);
+  }
+  if (rows.empty())
+    return std::nullopt;
+  HoldSummary s;
+  s.rows = rows.size();
+  s.start_s = rows.front()->time_s;
+  s.end_s = rows.back()->time_s;
+  s.kinetic_energy_start_J = rows.front()->kinetic_energy_J;
+  const std::size_t quarter = std::max<std::size_t>(1, rows.size() / 4);
+  double first = 0.0, last = 0.0;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const HistoryRow& h = *rows[k];
+    s.finite = s.finite && std::isfinite(h.kinetic_energy_J) && std::isfinite(h.mean_height_m) &&
+               std::isfinite(h.mean_speed_m_per_s) && !std::isinf(h.instrument_z_m);
+    s.kinetic_energy_max_J = std::max(s.kinetic_energy_max_J, h.kinetic_energy_J);
+    s.largest_mean_speed_m_per_s = std::max(s.largest_mean_speed_m_per_s, h.mean_speed_m_per_s);
+    if (k < quarter)
+      first += h.kinetic_energy_J;
+    if (k >= rows.size() - quarter)
+      last += h.kinetic_energy_J;
+  }
+  s.kinetic_energy_first_quarter_J = first / static_cast<double>(quarter);
+  s.kinetic_energy_last_quarter_J = last / static_cast<double>(quarter);
+  s.mean_height_change_mm = 1e3 * (rows.back()->mean_height_m - rows.front()->mean_height_m);
+  s.instrument_height_change_mm =
+      1e3 * (rows.back()->instrument_z_m - rows.front()->instrument_z_m);
+  return s;
 }
 
 TestResult run_procedure(const ProcedureDef& def, const RunControl& control,
@@ -684,7 +723,8 @@ TestResult run_procedure(const ProcedureDef& def, const RunControl& control,
           break;
         runner.save(w);
       }
-      progress.stage = kLwdDone;
+      progress.stage = kLwdHold;
+      runner.save(w);
     }
   } else {
     const DcpDef& d = def.dcp;
@@ -717,8 +757,32 @@ TestResult run_procedure(const ProcedureDef& def, const RunControl& control,
         if (progress.counter < d.blows)
           runner.save(w);
       }
-      progress.stage = kDcpDone;
+      progress.stage = kDcpHold;
+      runner.save(w);
     }
+  }
+  const int hold_stage = lwd ? static_cast<int>(kLwdHold) : static_cast<int>(kDcpHold);
+  // A finished run (stage done) given a later hold_until_s continues into the hold as well.
+  if (progress.stage >= hold_stage) {
+    // Segments end on a checkpoint each, so a killed long run loses at most one. They are
+    // counted from the phase records, not progress.counter: a run finished before the hold
+    // existed resumes here with its cycle counter.
+    const double dt = w.time_step_s();
+    while (w.time_s() < def.hold_until_s - 0.5 * dt) {
+      const auto done =
+          std::count_if(progress.phases.begin(), progress.phases.end(),
+                        [](const PhaseRecord& r) { return r.name.starts_with("hold "); });
+      const std::string name = "hold " + std::to_string(done + 1);
+      // A resumed segment keeps its start, hence its end.
+      const bool resumed = progress.phase.active && progress.phase.name == name;
+      const double start_s = resumed ? progress.phase.start_s : w.time_s();
+      runner.run_phase(w,
+                       {name, std::min(kHoldSegmentS, def.hold_until_s - start_s), 0.0, false,
+                        static_cast<int>(kInstrument)},
+                       nullptr, nullptr);
+      runner.save(w);
+    }
+    progress.stage = hold_stage + 1;  // done
   }
   progress.wall_s += seconds_since(wall_start);
   runner.save(w);
@@ -738,6 +802,7 @@ TestResult run_procedure(const ProcedureDef& def, const RunControl& control,
   r.specimen_from_cache = progress.specimen_from_cache;
   if (def.liquid_bridge)
     r.bridges = progress.bridges;
+  r.hold = summarize_hold(progress.history);
   r.compaction_solid_fractions = progress.compaction_solid_fractions;
   r.solid_fraction = progress.compacted_solid_fraction;
   r.fill_height_mm = 1e3 * progress.compacted_fill_height_m;
@@ -756,7 +821,11 @@ TestResult run_procedure(const ProcedureDef& def, const RunControl& control,
         progress.peak_deflections_m.end());
     r.deflection_um = 1e6 * mean_of_last(measured, 3);
     r.modulus_MPa = lwd_modulus_MPa(def.lwd, r.deflection_um);
-    r.converged = r.phases.back().ended.find("converged") != std::string::npos;
+    const auto last_cycle =
+        std::find_if(r.phases.rbegin(), r.phases.rend(),
+                     [](const PhaseRecord& p) { return !p.name.starts_with("hold "); });
+    r.converged =
+        last_cycle != r.phases.rend() && last_cycle->ended.find("converged") != std::string::npos;
   } else {
     for (double p : progress.penetrations_m)
       r.penetrations_mm.push_back(1e3 * p);

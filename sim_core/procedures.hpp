@@ -111,7 +111,13 @@ struct ProcedureDef {
   std::string moisture_inputs;
   SettleCriterion settle;
   double history_interval_s = 5e-4;
+  // Long-run check (issue [accuracy]): after the last cycle or blow the specimen rests, the
+  // instrument on it unloaded, until this total simulated time (0 = no hold), in segments of
+  // kHoldSegmentS with a checkpoint after each. TestResult::hold summarises it.
+  double hold_until_s = 0.0;
 };
+
+constexpr double kHoldSegmentS = 0.5;
 
 // The report's presets: "report" (Tables 11 / 12) and "quick" (a small scene; see
 // docs/validation.md for how it differs). Throws std::invalid_argument for other names.
@@ -144,6 +150,8 @@ struct HistoryRow {
   double instrument_velocity_m_per_s = 0.0;
   double load_N = 0.0;
   std::string phase;
+  // Particles and bodies, translation and rotation (NaN in rows of runs that predate it).
+  double kinetic_energy_J = std::nan("");
 };
 
 struct VtkFrame {
@@ -186,6 +194,26 @@ struct ProcedureProgress {
   double wall_s = 0.0;          // before the interruption
 };
 
+// What the hold after the protocol showed (ProcedureDef::hold_until_s), from its history rows:
+// whether a resting specimen stays at rest or creeps (energy gained, height drifting).
+struct HoldSummary {
+  double start_s = 0.0, end_s = 0.0;
+  std::size_t rows = 0;
+  bool finite = true;  // every recorded number of the hold
+  double kinetic_energy_start_J = 0.0;
+  double kinetic_energy_max_J = 0.0;
+  // Means over the first and the last quarter of the hold's rows: a bed that gains energy
+  // (an unstable integration, a wrong damping sign) ends above where it began.
+  double kinetic_energy_first_quarter_J = 0.0;
+  double kinetic_energy_last_quarter_J = 0.0;
+  double mean_height_change_mm = 0.0;        // last row minus first
+  double instrument_height_change_mm = 0.0;  // plate / cone
+  double largest_mean_speed_m_per_s = 0.0;
+};
+
+// Summary of the rows of `history` whose phase starts with "hold" (std::nullopt without any).
+std::optional<HoldSummary> summarize_hold(const std::vector<HistoryRow>& history);
+
 struct TestResult {
   TestKind kind = TestKind::kLwd;
   std::string preset;
@@ -216,6 +244,7 @@ struct TestResult {
   bool specimen_from_cache = false;
   Gradation gradation;
   std::optional<BridgeDistribution> bridges;  // Model I only
+  std::optional<HoldSummary> hold;            // with ProcedureDef::hold_until_s
 };
 
 // The run was stopped on request; a checkpoint to resume from has been written.

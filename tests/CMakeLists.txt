@@ -52,6 +52,8 @@ add_test(NAME cli.dcp_bad_model COMMAND ${WETBASE_EXE} dcp --moisture-model wet)
 set_tests_properties(cli.dcp_bad_model PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.lwd_scene_unknown_field COMMAND ${WETBASE_EXE} lwd --scene ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad-procedure.json --json)
 set_tests_properties(cli.lwd_scene_unknown_field PROPERTIES PASS_REGULAR_EXPRESSION "\"field\":\"procedure.lwd.plate_diameter_m\".*unknown field")
+add_test(NAME cli.lwd_hold_range COMMAND ${WETBASE_EXE} lwd --hold-until 300 --json)
+set_tests_properties(cli.lwd_hold_range PROPERTIES PASS_REGULAR_EXPRESSION "\"field\":\"--hold-until\".*in \\[0, 100\\]")
 add_test(NAME cli.lwd_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume.sh ${WETBASE_EXE}
          ${CMAKE_CURRENT_SOURCE_DIR}/cli/tiny-lwd.json ${CMAKE_CURRENT_BINARY_DIR}/resume-work 150000)
 

@@ -252,6 +252,68 @@ TEST_CASE("LWD: phases end by their rules, the specimen is cached, and a resumed
   CHECK(resumed.phases.size() == first.phases.size());
 }
 
+TEST_CASE("A hold after the LWD: the specimen stays at rest, and a hold resumes or extends a run",
+          "[procedures][slow]") {
+  // The long-run check of issue [accuracy] at unit-test size: after the cycles the plate rests
+  // unloaded for 0.6 s (two segments, 0.5 + 0.1 s). A damped bed at rest under gravity must
+  // not gain kinetic energy nor creep; the hold must not change what the cycles measured.
+  ProcedureDef def = tiny_procedure(TestKind::kLwd);
+  RunControl control;
+  control.cache_dir = fresh_dir("hold-cache");
+  control.checkpoint_dir = fresh_dir("hold-plain");
+  ProcedureProgress finished;
+  control.save_progress = [&](const ProcedureProgress& p) { finished = p; };
+  const TestResult plain = run_procedure(def, control);
+  CHECK_FALSE(plain.hold.has_value());
+
+  def.hold_until_s = plain.simulated_s + 0.6;
+  RunControl straight;
+  straight.cache_dir = control.cache_dir;
+  const TestResult held = run_procedure(def, straight);
+  // What the cycles measured is untouched.
+  CHECK(held.peak_deflections_um == plain.peak_deflections_um);
+  CHECK(held.converged == plain.converged);
+  CHECK(held.simulated_s == Approx(def.hold_until_s).margin(held.dt_s));
+  REQUIRE(held.phases.size() == plain.phases.size() + 2);
+  CHECK(held.phases[plain.phases.size()].name == "hold 1");
+  CHECK(held.phases[plain.phases.size()].ended == "duration");
+  CHECK(held.phases[plain.phases.size()].simulated_s == Approx(kHoldSegmentS).margin(held.dt_s));
+  CHECK(held.phases.back().name == "hold 2");
+  CHECK(held.phases.back().simulated_s == Approx(0.1).margin(held.dt_s));
+  REQUIRE(held.hold.has_value());
+  const HoldSummary& h = *held.hold;
+  CHECK(h.finite);
+  CHECK(h.rows >= 1000);  // 0.6 s at one row per 0.5 ms
+  CHECK(h.kinetic_energy_max_J > 0.0);
+  // No energy gain: the last quarter's mean kinetic energy is at most the first quarter's.
+  CHECK(h.kinetic_energy_last_quarter_J <= h.kinetic_energy_first_quarter_J);
+  // Settled: bed and plate drift less than the report's 1 mm/s settle rate over the hold.
+  const double hold_s = h.end_s - h.start_s;
+  CHECK(std::abs(h.mean_height_change_mm) / hold_s < 1.0);
+  CHECK(std::abs(h.instrument_height_change_mm) / hold_s < 1.0);
+
+  // Stopped in the second segment and resumed: the same end.
+  RunControl stopping;
+  stopping.cache_dir = control.cache_dir;
+  stopping.checkpoint_dir = fresh_dir("hold-stop");
+  stopping.stop_at_step = static_cast<std::uint64_t>((plain.simulated_s + 0.55) / held.dt_s);
+  ProcedureProgress saved;
+  stopping.save_progress = [&](const ProcedureProgress& p) { saved = p; };
+  CHECK_THROWS_AS(run_procedure(def, stopping), Interrupted);
+  REQUIRE(saved.phase.active);
+  CHECK(saved.phase.name == "hold 2");
+  stopping.stop_at_step = 0;
+  const TestResult resumed = run_procedure(def, stopping, &saved);
+  CHECK(resumed.state_hash == held.state_hash);
+  CHECK(resumed.phases.size() == held.phases.size());
+
+  // A finished run given a hold afterwards continues into it and ends the same.
+  RunControl extending = control;
+  const TestResult extended = run_procedure(def, extending, &finished);
+  CHECK(extended.state_hash == held.state_hash);
+  CHECK(extended.peak_deflections_um == plain.peak_deflections_um);
+}
+
 TEST_CASE("an interrupted dry drop resumes from its checkpoint", "[procedures][slow]") {
   // A report-size drop runs for most of an hour: stopping it must lose nothing. The resumed run
   // continues the drop (stage -1, the dry world's checkpoint) and ends bit-identical to a
