@@ -72,6 +72,40 @@ json moisture_echo(const sim::TestResult& r, const sim::ProcedureDef& def) {
   return {{"model", def.moisture_model}, {"inputs", inputs}, {"derived", derived}};
 }
 
+json preset_figures_json(const sim::PresetFigures& f) {
+  return {{"quantity", f.quantity},
+          {"mean", number_or_null(f.mean)},
+          {"seed_sd_percent", number_or_null(f.seed_sd_percent)},
+          {"seeds", f.seeds},
+          {"step_error_percent", number_or_null(f.step_error_percent)},
+          {"step_error_standard_errors", number_or_null(f.step_error_standard_errors)},
+          {"settle_error_percent", number_or_null(f.settle_error_percent)},
+          {"settle_error_standard_errors", number_or_null(f.settle_error_standard_errors)},
+          {"wall_s_min", number_or_null(f.wall_s_min)},
+          {"wall_s_max", number_or_null(f.wall_s_max)},
+          {"measured_for", "dry, friction 0.4, 1 thread"},
+          {"source", f.source}};
+}
+
+// One line a reader of a plain result sees under it: how far one run of the preset can be
+// trusted (docs/accuracy.md).
+std::string preset_figures_line(const sim::PresetFigures& f, const std::string& preset) {
+  char line[400];
+  if (std::isnan(f.seed_sd_percent)) {
+    std::snprintf(line, sizeof line, "  preset %s: error and seed spread %s\n", preset.c_str(),
+                  f.source.c_str());
+  } else {
+    std::snprintf(line, sizeof line,
+                  "  preset %s: one run's %s varies by %.0f %% between seeds (sd over %d seeds); "
+                  "step %+.1f %% and settle tolerance %+.1f %% (%.1f and %.1f standard errors, "
+                  "dry); average seeds before reading smaller differences (docs/accuracy.md)\n",
+                  preset.c_str(), f.quantity == "deflection_um" ? "Delta" : "DPI",
+                  f.seed_sd_percent, f.seeds, f.step_error_percent, f.settle_error_percent,
+                  f.step_error_standard_errors, f.settle_error_standard_errors);
+  }
+  return line;
+}
+
 json test_result_json(const sim::TestResult& r, const sim::ProcedureDef& def) {
   json out;
   out["test"] = r.kind == sim::TestKind::kLwd ? "lwd" : "dcp";
@@ -130,6 +164,9 @@ json test_result_json(const sim::TestResult& r, const sim::ProcedureDef& def) {
                    {"instrument_height_change_mm", number_or_null(h.instrument_height_change_mm)},
                    {"largest_mean_speed_m_per_s", h.largest_mean_speed_m_per_s}};
   }
+  if (const auto figures = sim::preset_figures(def.kind, def.preset);
+      figures && is_unmodified_preset(def))
+    out["preset_figures"] = preset_figures_json(*figures);
   out["seed"] = r.seed;
   out["threads"] = r.threads;
   out["state_hash"] = hex64(r.state_hash);
@@ -564,6 +601,9 @@ int test_command(sim::TestKind kind, const std::vector<std::string>& raw) {
                   result.fill_height_mm, result.solid_fraction);
     }
     if (!json_out) {
+      if (const auto figures = sim::preset_figures(def.kind, def.preset);
+          figures && is_unmodified_preset(def))
+        std::printf("%s", preset_figures_line(*figures, def.preset).c_str());
       std::printf("  %zu particles, dt %.3g s, %.3f s simulated in %.1f s wall, state hash %s\n",
                   result.particles, result.dt_s, result.simulated_s, result.wall_s,
                   hex64(result.state_hash).c_str());

@@ -848,6 +848,24 @@ sim::ProcedureDef parse_procedure_spec_text(const std::string& text, sim::TestKi
   return parse_procedure_spec(doc, kind, default_preset);
 }
 
+bool is_unmodified_preset(const sim::ProcedureDef& def) {
+  sim::ProcedureDef preset;
+  try {
+    preset = sim::procedure_preset(def.kind, def.preset);
+  } catch (const std::invalid_argument&) {
+    return false;  // "custom" or another name
+  }
+  preset.specimen.seed = def.specimen.seed;
+  preset.laws.moisture = def.laws.moisture;
+  preset.laws.particle_friction = def.laws.particle_friction;
+  preset.laws.threads = def.laws.threads;
+  preset.moisture_model = def.moisture_model;
+  preset.liquid_bridge = def.liquid_bridge;
+  preset.moisture_inputs = def.moisture_inputs;
+  preset.hold_until_s = def.hold_until_s;
+  return procedure_to_json(preset) == procedure_to_json(def);
+}
+
 json procedure_to_json(const sim::ProcedureDef& def_in) {
   sim::ProcedureDef def = def_in;  // the bindings point into a definition
   const sim::SceneDef& s = def.laws;

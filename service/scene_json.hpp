@@ -65,5 +65,8 @@ calib::Maps report_first_order_maps(sim::TestKind kind);
 
 // The definition in that format; parses back to the same definition.
 nlohmann::json procedure_to_json(const sim::ProcedureDef& def);
+// Whether the definition is its named preset's, up to what a sweep point or a run sets (seed,
+// moisture law, friction, threads, hold): then the preset's measured figures describe it.
+bool is_unmodified_preset(const sim::ProcedureDef& def);
 
 }  // namespace wetbase::service

@@ -416,6 +416,45 @@ double mean_of_last(const std::vector<double>& v, std::size_t n) {
 
 }  // namespace
 
+std::optional<PresetFigures> preset_figures(TestKind kind, const std::string& preset) {
+  // Copied, rounded, from the committed study outputs named in `source`;
+  // tests/service/test_preset_figures.cpp recomputes every number from those files.
+  const bool lwd = kind == TestKind::kLwd;
+  PresetFigures f;
+  f.quantity = lwd ? "deflection_um" : "dpi_mm_per_blow";
+  if (preset == "quick") {
+    f.seeds = 5;
+    f.source = std::string("bench/results/accuracy-quick/accuracy-") + (lwd ? "lwd" : "dcp") +
+               "-settle.json (seed spread, settle), accuracy-" + (lwd ? "lwd" : "dcp") +
+               "-step.json (step); 2026-12-14";
+    if (lwd) {
+      f.mean = 192.0;
+      f.seed_sd_percent = 17.0;
+      f.step_error_percent = -16.8;
+      f.step_error_standard_errors = 1.1;
+      f.settle_error_percent = -5.5;
+      f.settle_error_standard_errors = 0.6;
+      f.wall_s_min = 15.8;
+      f.wall_s_max = 17.8;
+    } else {
+      f.mean = 2.39;
+      f.seed_sd_percent = 108.0;
+      f.step_error_percent = 20.1;
+      f.step_error_standard_errors = 0.2;
+      f.settle_error_percent = 30.8;
+      f.settle_error_standard_errors = 0.5;
+      f.wall_s_min = 21.3;
+      f.wall_s_max = 32.4;
+    }
+    return f;
+  }
+  if (preset == "report") {
+    f.source = "not measured yet: the report runs of docs/validation.md are in progress";
+    return f;
+  }
+  return std::nullopt;
+}
+
 double surcharge_mass_kg(const DcpDef& dcp, double cylinder_radius_m) {
   return dcp.surcharge_depth_m * dcp.surcharge_solid_fraction * dcp.surcharge_density_kg_per_m3 *
          std::numbers::pi * cylinder_radius_m * cylinder_radius_m;

@@ -122,6 +122,25 @@ constexpr double kHoldSegmentS = 0.5;
 // The report's presets: "report" (Tables 11 / 12) and "quick" (a small scene; see
 // docs/validation.md for how it differs). Throws std::invalid_argument for other names.
 ProcedureDef procedure_preset(TestKind kind, const std::string& preset);
+// What one run of a preset is worth, as measured with `wetbase study accuracy` and the report
+// runs on this machine (docs/accuracy.md, "The presets"; the files named in `source`). Results
+// of an unmodified preset carry them, so that one run is not read more precisely than it is.
+// NaN: not measured yet. Measured dry at the default friction.
+struct PresetFigures {
+  std::string quantity;  // the headline result they describe: deflection_um or dpi_mm_per_blow
+  double mean = std::nan("");             // of the headline over `seeds` seeds
+  double seed_sd_percent = std::nan("");  // sd of one run over those seeds, % of the mean
+  int seeds = 0;
+  // The automatic step against a quarter of it, and the report's settle tolerance against half
+  // of it (means of 3 seeds per setting, %), each with its size in standard errors of the
+  // difference: below about 2 it is not resolved from the seed spread.
+  double step_error_percent = std::nan(""), step_error_standard_errors = std::nan("");
+  double settle_error_percent = std::nan(""), settle_error_standard_errors = std::nan("");
+  double wall_s_min = std::nan(""), wall_s_max = std::nan("");  // one run, 1 thread
+  std::string source;
+};
+// std::nullopt for names that are not presets.
+std::optional<PresetFigures> preset_figures(TestKind kind, const std::string& preset);
 // Surcharge mass of a DCP definition for its cylinder (16.9 kg for the report's).
 double surcharge_mass_kg(const DcpDef& dcp, double cylinder_radius_m);
 // Eq 3 / 6: E_LWD in MPa from the mean peak deflection in um.

@@ -19,6 +19,7 @@ add_executable(wetbase_tests
   calib/test_predict.cpp
   service/test_scene_json.cpp
   service/test_pareto.cpp
+  service/test_preset_figures.cpp
 )
 target_include_directories(wetbase_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(wetbase_tests PRIVATE WETBASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,112 @@
+// The presets' measured figures (sim::preset_figures) are the committed study outputs', not
+// numbers typed in: each is recomputed here from bench/results/accuracy-quick/.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "service/scene_json.hpp"
+#include "sim_core/procedures.hpp"
+
+using nlohmann::json;
+using wetbase::sim::PresetFigures;
+using wetbase::sim::TestKind;
+
+namespace {
+
+json study_output(const std::string& name) {
+  std::ifstream in(std::string(WETBASE_SOURCE_DIR) + "/bench/results/accuracy-quick/" + name);
+  REQUIRE(in.good());
+  return json::parse(in);
+}
+
+const json& setting(const json& study, const std::string& name) {
+  for (const json& s : study.at("settings")) {
+    if (s.at("name") == name)
+      return s;
+  }
+  FAIL("no setting " << name);
+  return study;
+}
+
+// Standard error of the difference of two 3-seed means (docs/accuracy.md).
+double standard_errors(const json& a, const json& reference, const std::string& headline) {
+  const double sa = a.at(headline + "_sd").get<double>();
+  const double sb = reference.at(headline + "_sd").get<double>();
+  const int n = a.at("replicates").get<int>();
+  REQUIRE(reference.at("replicates").get<int>() == n);
+  return std::abs(a.at(headline).get<double>() - reference.at(headline).get<double>()) /
+         std::sqrt((sa * sa + sb * sb) / n);
+}
+
+}  // namespace
+
+TEST_CASE("Preset figures are those of the committed accuracy studies", "[presets]") {
+  for (const TestKind kind : {TestKind::kLwd, TestKind::kDcp}) {
+    const std::string test = kind == TestKind::kLwd ? "lwd" : "dcp";
+    INFO(test);
+    const auto figures = wetbase::sim::preset_figures(kind, "quick");
+    REQUIRE(figures.has_value());
+    const PresetFigures& f = *figures;
+    const std::string headline = f.quantity;
+    CHECK(headline == (kind == TestKind::kLwd ? "deflection_um" : "dpi_mm_per_blow"));
+
+    const json settle = study_output("accuracy-" + test + "-settle.json");
+    const json& spread = settle.at("seed_spread");
+    CHECK(f.seeds == static_cast<int>(spread.at("runs").size()));
+    // The code holds them rounded to the digits shown: half a unit of the last digit.
+    const double mean = spread.at("mean").get<double>();
+    CHECK(f.mean == Approx(mean).margin(kind == TestKind::kLwd ? 0.05 : 0.005));
+    CHECK(f.seed_sd_percent == Approx(100 * spread.at("relative_sd").get<double>()).margin(0.5));
+    double wall_min = 1e300, wall_max = 0;
+    for (const json& run : spread.at("runs")) {
+      wall_min = std::min(wall_min, run.at("wall_s").get<double>());
+      wall_max = std::max(wall_max, run.at("wall_s").get<double>());
+    }
+    CHECK(f.wall_s_min == Approx(wall_min).margin(0.05));
+    CHECK(f.wall_s_max == Approx(wall_max).margin(0.05));
+
+    const json& settle_preset = setting(settle, "settle tol x1.00");
+    const json& settle_reference = setting(settle, settle.at("reference").get<std::string>());
+    CHECK(f.settle_error_percent ==
+          Approx(100 * settle_preset.at("errors").at(headline).get<double>()).margin(0.05));
+    CHECK(f.settle_error_standard_errors ==
+          Approx(standard_errors(settle_preset, settle_reference, headline)).margin(0.05));
+
+    const json step = study_output("accuracy-" + test + "-step.json");
+    const json& step_preset = setting(step, "dt x1.00");
+    const json& step_reference = setting(step, step.at("reference").get<std::string>());
+    CHECK(f.step_error_percent ==
+          Approx(100 * step_preset.at("errors").at(headline).get<double>()).margin(0.05));
+    CHECK(f.step_error_standard_errors ==
+          Approx(standard_errors(step_preset, step_reference, headline)).margin(0.05));
+  }
+  // The report presets say what is not measured yet; other names have no figures.
+  const auto report = wetbase::sim::preset_figures(TestKind::kDcp, "report");
+  REQUIRE(report.has_value());
+  CHECK(std::isnan(report->seed_sd_percent));
+  CHECK_FALSE(report->source.empty());
+  CHECK_FALSE(wetbase::sim::preset_figures(TestKind::kLwd, "custom").has_value());
+}
+
+TEST_CASE("Preset figures apply to a preset changed only by the sweep point or the run",
+          "[presets]") {
+  using wetbase::service::is_unmodified_preset;
+  wetbase::sim::ProcedureDef d = wetbase::sim::procedure_preset(TestKind::kLwd, "quick");
+  CHECK(is_unmodified_preset(d));
+  d.specimen.seed = 7;
+  d.laws.particle_friction = 0.2;
+  d.laws.threads = 2;
+  d.hold_until_s = 5.0;
+  CHECK(is_unmodified_preset(d));
+  wetbase::sim::ProcedureDef bigger = d;
+  bigger.specimen.particle_count = 340;
+  CHECK_FALSE(is_unmodified_preset(bigger));
+  wetbase::sim::ProcedureDef finer = d;
+  finer.laws.time_step_safety = 0.25;
+  CHECK_FALSE(is_unmodified_preset(finer));
+  wetbase::sim::ProcedureDef custom = d;
+  custom.preset = "custom";
+  CHECK_FALSE(is_unmodified_preset(custom));
+}
