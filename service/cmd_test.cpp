@@ -114,6 +114,12 @@ json test_result_json(const sim::TestResult& r, const sim::ProcedureDef& def) {
     out["deflection_um"] = r.deflection_um;
     out["modulus_MPa"] = r.modulus_MPa;
     out["peak_deflections_um"] = r.peak_deflections_um;
+    json loading = json::array();
+    for (double d : r.loading_peak_deflections_um)
+      loading.push_back(number_or_null(d));
+    out["loading_peak_deflections_um"] = loading;
+    out["loading_deflection_um"] = number_or_null(r.loading_deflection_um);
+    out["loading_modulus_MPa"] = number_or_null(r.loading_modulus_MPa);
     out["permanent_set_um"] = r.permanent_set_um;
     out["seating_cycles"] = def.lwd.seating_cycles;
     out["converged"] = r.converged;
@@ -188,6 +194,9 @@ json progress_json(const sim::ProcedureProgress& p) {
   json frames = json::array();
   for (const sim::VtkFrame& f : p.vtk_frames)
     frames.push_back({f.time_s, f.file});
+  json loading_peaks = json::array();  // NaN (cycles of older runs) as null
+  for (double d : p.loading_peak_deflections_m)
+    loading_peaks.push_back(number_or_null(d));
   const sim::SettleMonitor::Memory& m = p.phase.monitor;
   return {{"format", 1},
           {"stage", p.stage},
@@ -199,6 +208,7 @@ json progress_json(const sim::ProcedureProgress& p) {
             {"wall_s", p.phase.wall_s},
             {"reference_z_m", p.phase.reference_z_m},
             {"lowest_z_m", p.phase.lowest_z_m},
+            {"lowest_in_loading_z_m", p.phase.lowest_in_loading_z_m},
             {"monitor",
              {{"settled", m.settled},
               {"started", m.started},
@@ -215,6 +225,7 @@ json progress_json(const sim::ProcedureProgress& p) {
           {"compacted_fill_height_m", p.compacted_fill_height_m},
           {"compacted_solid_fraction", p.compacted_solid_fraction},
           {"peak_deflections_m", p.peak_deflections_m},
+          {"loading_peak_deflections_m", loading_peaks},
           {"permanent_sets_m", p.permanent_sets_m},
           {"initial_penetration_m", p.initial_penetration_m},
           {"penetrations_m", p.penetrations_m},
@@ -250,6 +261,9 @@ sim::ProcedureProgress progress_from_json(const json& j) {
   p.phase.wall_s = ph.at("wall_s").get<double>();
   p.phase.reference_z_m = ph.at("reference_z_m").get<double>();
   p.phase.lowest_z_m = ph.at("lowest_z_m").get<double>();
+  // Runs saved before the loading window existed: NaN, so their cycle reads as not measured.
+  p.phase.lowest_in_loading_z_m =
+      ph.contains("lowest_in_loading_z_m") ? ph.at("lowest_in_loading_z_m").get<double>() : NAN;
   const json& m = ph.at("monitor");
   sim::SettleMonitor::Memory& mm = p.phase.monitor;
   mm.settled = m.at("settled").get<bool>();
@@ -278,6 +292,11 @@ sim::ProcedureProgress progress_from_json(const json& j) {
   p.compacted_solid_fraction = j.at("compacted_solid_fraction").get<double>();
   p.peak_deflections_m = j.at("peak_deflections_m").get<std::vector<double>>();
   p.permanent_sets_m = j.at("permanent_sets_m").get<std::vector<double>>();
+  if (j.contains("loading_peak_deflections_m")) {
+    for (const json& d : j.at("loading_peak_deflections_m"))
+      p.loading_peak_deflections_m.push_back(num(d));
+  }
+  p.loading_peak_deflections_m.resize(p.peak_deflections_m.size(), NAN);  // older runs
   p.initial_penetration_m = j.at("initial_penetration_m").get<double>();
   p.penetrations_m = j.at("penetrations_m").get<std::vector<double>>();
   if (j.contains("bridges")) {

@@ -140,7 +140,8 @@ struct PhaseSpec {
   double cap_s = 1.0;
   double min_s = 0.0;
   bool ends_when_settled = true;
-  int watched_body = -1;  // must also be at rest; its lowest height is tracked
+  int watched_body = -1;          // must also be at rest; its lowest height is tracked
+  double loading_window_s = 0.0;  // ... and its lowest height up to this time into the phase
 };
 
 class Runner {
@@ -162,7 +163,7 @@ class Runner {
       p.name = spec.name;
       p.start_s = w.time_s();
       if (spec.watched_body >= 0)
-        p.reference_z_m = p.lowest_z_m = body(w, spec.watched_body).z_m;
+        p.reference_z_m = p.lowest_z_m = p.lowest_in_loading_z_m = body(w, spec.watched_body).z_m;
     } else {
       monitor.restore(p.monitor);
     }
@@ -197,8 +198,12 @@ class Runner {
       } catch (const SimulationError& e) {
         throw SimulationError("phase '" + spec.name + "': " + e.what());
       }
-      if (spec.watched_body >= 0)
-        p.lowest_z_m = std::min(p.lowest_z_m, body(w, spec.watched_body).z_m);
+      if (spec.watched_body >= 0) {
+        const double z = body(w, spec.watched_body).z_m;
+        p.lowest_z_m = std::min(p.lowest_z_m, z);
+        if (w.time_s() - p.start_s <= spec.loading_window_s)
+          p.lowest_in_loading_z_m = std::min(p.lowest_in_loading_z_m, z);
+      }
       const std::uint64_t step = w.state().step;
       if (step % history_every_ == 0)
         record_history(w, spec.name);
@@ -736,7 +741,8 @@ TestResult run_procedure(const ProcedureDef& def, const RunControl& control,
                      : "load cycle " + std::to_string(c + 1 - l.seating_cycles));
         runner.run_phase(
             w,
-            {name, l.cycle_cap_s, min_s, l.cycle_ends_when_settled, static_cast<int>(kInstrument)},
+            {name, l.cycle_cap_s, min_s, l.cycle_ends_when_settled, static_cast<int>(kInstrument),
+             l.pulse.rise_s + l.pulse.fall_s + def.settle.window_s},
             nullptr, [&] {
               w.mutable_body_def(kInstrument).load = pulse_load(l.pulse, progress.phase.start_s);
             });
@@ -744,6 +750,8 @@ TestResult run_procedure(const ProcedureDef& def, const RunControl& control,
         // run_phase keeps the reference and lowest height of the finished phase.
         progress.peak_deflections_m.push_back(progress.phase.reference_z_m -
                                               progress.phase.lowest_z_m);
+        progress.loading_peak_deflections_m.push_back(progress.phase.reference_z_m -
+                                                      progress.phase.lowest_in_loading_z_m);
         progress.permanent_sets_m.push_back(progress.phase.reference_z_m - plate.z_m);
         ++progress.counter;
         const int measured = progress.counter - l.seating_cycles;
@@ -860,6 +868,15 @@ TestResult run_procedure(const ProcedureDef& def, const RunControl& control,
         progress.peak_deflections_m.end());
     r.deflection_um = 1e6 * mean_of_last(measured, 3);
     r.modulus_MPa = lwd_modulus_MPa(def.lwd, r.deflection_um);
+    for (double d : progress.loading_peak_deflections_m)
+      r.loading_peak_deflections_um.push_back(1e6 * d);
+    const std::vector<double>& loading = progress.loading_peak_deflections_m;
+    const std::vector<double> measured_loading(
+        loading.begin() + std::min<std::ptrdiff_t>(def.lwd.seating_cycles,
+                                                   static_cast<std::ptrdiff_t>(loading.size())),
+        loading.end());
+    r.loading_deflection_um = 1e6 * mean_of_last(measured_loading, 3);
+    r.loading_modulus_MPa = lwd_modulus_MPa(def.lwd, r.loading_deflection_um);
     const auto last_cycle =
         std::find_if(r.phases.rbegin(), r.phases.rend(),
                      [](const PhaseRecord& p) { return !p.name.starts_with("hold "); });

@@ -187,6 +187,8 @@ struct PhaseProgress {
   double wall_s = 0.0;  // wall time spent in it before the interruption
   double reference_z_m = 0.0;
   double lowest_z_m = 0.0;
+  // Lowest height up to PhaseSpec::loading_window_s into the phase (LWD cycles: while loaded).
+  double lowest_in_loading_z_m = 0.0;
   SettleMonitor::Memory monitor;
 };
 
@@ -200,6 +202,8 @@ struct ProcedureProgress {
   double compacted_fill_height_m = 0.0;
   double compacted_solid_fraction = 0.0;
   std::vector<double> peak_deflections_m;  // LWD, every cycle including seating
+  // The same cycles' lowest plate height while loaded (NaN for cycles of runs before it).
+  std::vector<double> loading_peak_deflections_m;
   std::vector<double> permanent_sets_m;
   double initial_penetration_m = 0.0;  // DCP
   std::vector<double> penetrations_m;
@@ -240,6 +244,12 @@ struct TestResult {
   double deflection_um = 0.0;
   double modulus_MPa = 0.0;
   std::vector<double> peak_deflections_um;
+  // Report eq 3 reads Delta as "the peak deflection during loading": the plate's lowest point
+  // from the cycle's start to one settle window after the pulse, without the sinking under its
+  // own weight that can follow (docs/validation.md). Mean of the same cycles and eq 3 with it.
+  std::vector<double> loading_peak_deflections_um;
+  double loading_deflection_um = 0.0;
+  double loading_modulus_MPa = 0.0;
   std::vector<double> permanent_set_um;
   bool converged = false;  // peak deflection changed by less than the tolerance
   // DCP

@@ -224,6 +224,16 @@ TEST_CASE("LWD: phases end by their rules, the specimen is cached, and a resumed
   CHECK(first.deflection_um ==
         Approx((first.peak_deflections_um[1] + first.peak_deflections_um[2]) / 2).epsilon(1e-12));
   CHECK(first.modulus_MPa == Approx(lwd_modulus_MPa(def.lwd, first.deflection_um)));
+  // The lowest point while loaded is a point of the cycle: never below the cycle's lowest.
+  REQUIRE(first.loading_peak_deflections_um.size() == first.peak_deflections_um.size());
+  for (std::size_t k = 0; k < first.peak_deflections_um.size(); ++k) {
+    CHECK(first.loading_peak_deflections_um[k] > 0.0);
+    CHECK(first.loading_peak_deflections_um[k] <= first.peak_deflections_um[k]);
+  }
+  CHECK(first.loading_deflection_um ==
+        Approx((first.loading_peak_deflections_um[1] + first.loading_peak_deflections_um[2]) / 2)
+            .epsilon(1e-12));
+  CHECK(first.loading_modulus_MPa == Approx(lwd_modulus_MPa(def.lwd, first.loading_deflection_um)));
   CHECK(first.solid_fraction > 0.3);
   CHECK(first.solid_fraction < 0.75);
 
@@ -249,6 +259,7 @@ TEST_CASE("LWD: phases end by their rules, the specimen is cached, and a resumed
   const TestResult resumed = run_procedure(def, resuming, &saved);
   CHECK(resumed.state_hash == first.state_hash);
   CHECK(resumed.peak_deflections_um == first.peak_deflections_um);
+  CHECK(resumed.loading_peak_deflections_um == first.loading_peak_deflections_um);
   CHECK(resumed.phases.size() == first.phases.size());
 }
 
