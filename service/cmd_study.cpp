@@ -61,29 +61,11 @@ std::vector<Setting> ladder(const std::string& name, const sim::ProcedureDef& ba
                    "tangential_history", summed ? 1.0 : 0.0,
                    [h](sim::ProcedureDef& d) { d.laws.tangential_history = h; }};
   };
-  // Specimen size: the cylinder's radius times s and the particle count times s^3 (the same
-  // depth in diameters of the cylinder); the LWD plate scales with the cylinder (their ratio
-  // stays the preset's, as the set-ups of report appendix B) and its mass, peak force and the
-  // lid's mass with the area (the same stresses). The DCP's cone is the instrument and keeps its
-  // size; the surcharge keeps its depth. The largest specimen is the reference.
+  // Specimen size (sim::scale_specimen); the largest specimen is the reference.
   const auto size = [](double s) {
-    return Setting{
-        "size x" + std::to_string(s).substr(0, 4) + " (particles x" +
-            std::to_string(s * s * s).substr(0, 4) + ")",
-        "specimen_scale", s, [s](sim::ProcedureDef& d) {
-          d.specimen.particle_count =
-              static_cast<std::uint32_t>(std::lround(d.specimen.particle_count * s * s * s));
-          d.specimen.cylinder_radius_m *= s;
-          d.specimen.drop_cap_s *= s;  // a fall s times as high
-          if (d.kind == sim::TestKind::kLwd) {
-            d.lwd.plate_radius_m *= s;
-            d.lwd.plate_mass_kg *= s * s;
-            d.lwd.pulse.peak_force_N *= s * s;
-            d.compaction.mass_kg *= s * s;
-          } else {
-            d.compaction.mass_kg = sim::surcharge_mass_kg(d.dcp, d.specimen.cylinder_radius_m);
-          }
-        }};
+    return Setting{"size x" + std::to_string(s).substr(0, 4) + " (particles x" +
+                       std::to_string(s * s * s).substr(0, 4) + ")",
+                   "specimen_scale", s, [s](sim::ProcedureDef& d) { sim::scale_specimen(d, s); }};
   };
   // The other loose start: tall suspension (the report's) for a compact preset, and back.
   const Setting other_start = start(base.specimen.start_solid_fraction >= 0.2 ? 0.1 : 0.3);
@@ -218,7 +200,7 @@ int study_command(const std::vector<std::string>& raw) {
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr,
                  "wetbase study: %s\nusage: wetbase study accuracy --test lwd|dcp "
-                 "[--preset quick|report | --scene FILE] [--ladder "
+                 "[--preset quick|standard|report | --scene FILE] [--ladder "
                  "quick|step|settle|size|history|ci] [--seeds N]\n"
                  "       [--seeds-per-setting K] [--out DIR] [--cache-dir DIR] [--json]\n",
                  e.what());

@@ -381,7 +381,7 @@ constexpr std::pair<const char*, const char*> kMoistureOptions[] = {
 
 std::string usage(const char* name) {
   return std::string("usage: wetbase ") + name +
-         " [--preset quick|report] [--scene FILE]\n"
+         " [--preset quick|standard|report] [--scene FILE]\n"
          "         [--moisture-model none|suction|exponential|liquid-bridge|composition|hybrid]\n"
          "         [--suction-kPa T] [--exp-force-N F --exp-decay-mm R --exp-cutoff-mm S]\n"
          "         [--moisture-pct W] [--surface-tension-factor G | --surface-tension-N-per-m G |\n"

@@ -24,7 +24,7 @@ Commands:
         the LWD plate's load cycle / the DCP cone's blow on the settled bed.
   demo [--particles 2000] [--threads 2] [--json]
         Drop and settle a few thousand granite spheres in a cylinder; print what was measured.
-  lwd | dcp [--preset quick|report] [--scene FILE]
+  lwd | dcp [--preset quick|standard|report] [--scene FILE]
         [--moisture-model none|suction|exponential|liquid-bridge|composition|hybrid]
         [--suction-kPa T] [--moisture-pct W] [--surface-tension-factor G]
         [--moisture-vol-pct W --silt-pct S] [--grading-number GN] [--friction MU] [--seed N]
@@ -35,7 +35,7 @@ Commands:
         saves one and --resume DIR continues it. --hold-until T then lets the specimen rest
         to T s simulated and reports whether it stays at rest (also on a finished run's
         --resume). See docs/virtual-tests.md, docs/moisture.md, docs/accuracy.md.
-  study accuracy --test lwd|dcp [--preset quick | --scene FILE]
+  study accuracy --test lwd|dcp [--preset quick|standard|report | --scene FILE]
         [--ladder quick|step|settle|size|history|ci] [--seeds N] [--out DIR] [--json]
         One test at a ladder of numerical settings against the finest, beside the seed
         spread. See docs/accuracy.md.

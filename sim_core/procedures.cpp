@@ -453,8 +453,8 @@ std::optional<PresetFigures> preset_figures(TestKind kind, const std::string& pr
     }
     return f;
   }
-  if (preset == "report") {
-    f.source = "not measured yet: the report runs of docs/validation.md are in progress";
+  if (preset == "report" || preset == "standard") {
+    f.source = "not measured yet (docs/accuracy.md, \"The presets\")";
     return f;
   }
   return std::nullopt;
@@ -540,6 +540,21 @@ void validate_procedure(const ProcedureDef& def) {
   }
 }
 
+void scale_specimen(ProcedureDef& d, double s) {
+  d.specimen.particle_count =
+      static_cast<std::uint32_t>(std::lround(d.specimen.particle_count * s * s * s));
+  d.specimen.cylinder_radius_m *= s;
+  d.specimen.drop_cap_s *= s;  // a fall s times as high
+  if (d.kind == TestKind::kLwd) {
+    d.lwd.plate_radius_m *= s;
+    d.lwd.plate_mass_kg *= s * s;
+    d.lwd.pulse.peak_force_N *= s * s;
+    d.compaction.mass_kg *= s * s;
+  } else {
+    d.compaction.mass_kg = surcharge_mass_kg(d.dcp, d.specimen.cylinder_radius_m);
+  }
+}
+
 ProcedureDef procedure_preset(TestKind kind, const std::string& preset) {
   ProcedureDef def;
   def.kind = kind;
@@ -562,7 +577,7 @@ ProcedureDef procedure_preset(TestKind kind, const std::string& preset) {
     def.laws.time_step_s = 1e-6;
     def.specimen.start_solid_fraction = 0.1;
     def.specimen.fines_fraction = 0.35;  // Table 2: 35 % below 4.75 mm, implicit
-  } else if (preset == "quick") {
+  } else if (preset == "quick" || preset == "standard") {
     // A small scene that runs in under two minutes on two cores (docs/validation.md):
     // 20 mm spheres (Table 15's coarsest class, rounded) in Table 17's smallest set-up
     // (130 mm cylinder, 100 mm plate), the LWD stress and plate mass per area of the report,
@@ -601,7 +616,21 @@ ProcedureDef procedure_preset(TestKind kind, const std::string& preset) {
     def.dcp.placement_cap_s = 0.5;
     def.dcp.blow_cap_s = 0.5;
   } else {
-    throw std::invalid_argument("preset: unknown '" + preset + "' (allowed: quick, report)");
+    throw std::invalid_argument("preset: unknown '" + preset +
+                                "' (allowed: quick, standard, report)");
+  }
+  if (preset == "standard") {
+    // The quick scene at the report's geometry: LWD x2 (1,360 spheres of 20 mm in the 260 mm
+    // cylinder, the 200 mm, 15 kg plate, 6.28 kN), DCP x1.5 (844 spheres in the 150 mm
+    // cylinder, the 16.9 kg surcharge), as the size ladder scales (docs/accuracy.md). The LWD
+    // lid is the report's 15 kg, not the x4 that scaling quick's would give; caps as the report.
+    scale_specimen(def, kind == TestKind::kLwd ? 2.0 : 1.5);
+    if (kind == TestKind::kLwd) {
+      def.compaction.mass_kg = 15.0;
+      def.compaction.impact_cap_s = 0.5;
+      def.lwd.placement_cap_s = 0.5;
+      def.lwd.cycle_cap_s = 0.5;
+    }
   }
   if (kind == TestKind::kLwd) {
     def.compaction.thickness_m =

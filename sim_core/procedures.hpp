@@ -119,9 +119,16 @@ struct ProcedureDef {
 
 constexpr double kHoldSegmentS = 0.5;
 
-// The report's presets: "report" (Tables 11 / 12) and "quick" (a small scene; see
-// docs/validation.md for how it differs). Throws std::invalid_argument for other names.
+// The presets: "report" (Tables 11 / 12), "quick" (a small scene; docs/validation.md says how
+// it differs) and "standard" (quick at the report's cylinder and plate). Throws
+// std::invalid_argument for other names.
 ProcedureDef procedure_preset(TestKind kind, const std::string& preset);
+// Specimen size x s: the cylinder's radius times s and the particle count times s^3 (the same
+// depth in cylinder diameters); the LWD plate scales with the cylinder (their ratio stays, as
+// in the set-ups of report appendix B), its mass, peak force and the lid's mass with the area
+// (the same stresses), the drop cap with the fall's height. The DCP's cone keeps its size and
+// the surcharge its depth.
+void scale_specimen(ProcedureDef& def, double s);
 // What one run of a preset is worth, as measured with `wetbase study accuracy` and the report
 // runs on this machine (docs/accuracy.md, "The presets"; the files named in `source`). Results
 // of an unmodified preset carry them, so that one run is not read more precisely than it is.

@@ -387,7 +387,22 @@ TEST_CASE("Procedure definitions are validated with the field and range", "[proc
   d = procedure_preset(TestKind::kDcp, "quick");
   d.dcp.blows = 0;
   CHECK_THROWS_WITH(validate_procedure(d), Catch::StartsWith("dcp.blows must be in [1, 100]"));
-  CHECK_THROWS_WITH(procedure_preset(TestKind::kLwd, "fast"), Catch::Contains("quick, report"));
+  CHECK_THROWS_WITH(procedure_preset(TestKind::kLwd, "fast"),
+                    Catch::Contains("quick, standard, report"));
+  // The standard preset is quick at the report's cylinders, plate, loads and lid.
+  const ProcedureDef standard_lwd = procedure_preset(TestKind::kLwd, "standard");
+  CHECK(standard_lwd.specimen.particle_count == 8 * 170);
+  CHECK(standard_lwd.specimen.cylinder_radius_m == Approx(0.13));
+  CHECK(standard_lwd.lwd.plate_radius_m == Approx(0.1));
+  CHECK(standard_lwd.lwd.plate_mass_kg == Approx(15.0));
+  CHECK(standard_lwd.lwd.pulse.peak_force_N == Approx(6280.0));
+  CHECK(standard_lwd.compaction.mass_kg == Approx(15.0));
+  CHECK(standard_lwd.compaction.thickness_m * 7850.0 * std::numbers::pi * 0.13 * 0.13 ==
+        Approx(15.0));
+  const ProcedureDef standard_dcp = procedure_preset(TestKind::kDcp, "standard");
+  CHECK(standard_dcp.specimen.particle_count == 844);  // 250 x 1.5^3, rounded
+  CHECK(standard_dcp.specimen.cylinder_radius_m == Approx(0.075));
+  CHECK(standard_dcp.compaction.mass_kg == Approx(16.9).epsilon(0.005));
   // The report preset is the report's scene.
   const ProcedureDef report = procedure_preset(TestKind::kDcp, "report");
   CHECK(report.specimen.particle_count == 17476);
