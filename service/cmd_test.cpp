@@ -94,16 +94,24 @@ std::string preset_figures_line(const sim::PresetFigures& f, const std::string& 
   if (std::isnan(f.seed_sd_percent)) {
     std::snprintf(line, sizeof line, "  preset %s: error and seed spread %s\n", preset.c_str(),
                   f.source.c_str());
+    return line;
+  }
+  std::string text =
+      "  preset " + preset + ": one run's " + (f.quantity == "deflection_um" ? "Delta" : "DPI");
+  std::snprintf(line, sizeof line, " varies by %.1f %% between seeds (sd over %d seeds); ",
+                f.seed_sd_percent, f.seeds);
+  text += line;
+  if (std::isnan(f.step_error_percent)) {
+    text += "step and settle errors not measured at this size";
   } else {
     std::snprintf(line, sizeof line,
-                  "  preset %s: one run's %s varies by %.0f %% between seeds (sd over %d seeds); "
                   "step %+.1f %% and settle tolerance %+.1f %% (%.1f and %.1f standard errors, "
-                  "dry); average seeds before reading smaller differences (docs/accuracy.md)\n",
-                  preset.c_str(), f.quantity == "deflection_um" ? "Delta" : "DPI",
-                  f.seed_sd_percent, f.seeds, f.step_error_percent, f.settle_error_percent,
-                  f.step_error_standard_errors, f.settle_error_standard_errors);
+                  "dry)",
+                  f.step_error_percent, f.settle_error_percent, f.step_error_standard_errors,
+                  f.settle_error_standard_errors);
+    text += line;
   }
-  return line;
+  return text + "; average seeds before reading smaller differences (docs/accuracy.md)\n";
 }
 
 json test_result_json(const sim::TestResult& r, const sim::ProcedureDef& def) {

@@ -1,10 +1,12 @@
 // The presets' measured figures (sim::preset_figures) are the committed study outputs', not
 // numbers typed in: each is recomputed here from bench/results/accuracy-quick/.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "service/scene_json.hpp"
 #include "sim_core/procedures.hpp"
@@ -81,6 +83,37 @@ TEST_CASE("Preset figures are those of the committed accuracy studies", "[preset
           Approx(100 * step_preset.at("errors").at(headline).get<double>()).margin(0.05));
     CHECK(f.step_error_standard_errors ==
           Approx(standard_errors(step_preset, step_reference, headline)).margin(0.05));
+  }
+  // The standard LWD's spread: bench/preset-spread.sh's result lines.
+  {
+    std::ifstream in(std::string(WETBASE_SOURCE_DIR) +
+                     "/bench/results/preset-spread/standard-lwd.jsonl");
+    REQUIRE(in.good());
+    std::vector<double> delta, wall;
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#')
+        continue;
+      const json r = json::parse(line);
+      CHECK(r.at("preset") == "standard");
+      delta.push_back(r.at("deflection_um").get<double>());
+      wall.push_back(r.at("wall_s").get<double>());
+    }
+    REQUIRE(delta.size() >= 2);
+    double mean = 0;
+    for (double d : delta)
+      mean += d / static_cast<double>(delta.size());
+    double ss = 0;
+    for (double d : delta)
+      ss += (d - mean) * (d - mean);
+    const double sd = std::sqrt(ss / static_cast<double>(delta.size() - 1));  // sample sd
+    const auto f = wetbase::sim::preset_figures(TestKind::kLwd, "standard");
+    REQUIRE(f.has_value());
+    CHECK(f->seeds == static_cast<int>(delta.size()));
+    CHECK(f->mean == Approx(mean).margin(0.05));
+    CHECK(f->seed_sd_percent == Approx(100 * sd / mean).margin(0.05));
+    CHECK(f->wall_s_min == Approx(*std::min_element(wall.begin(), wall.end())).margin(0.05));
+    CHECK(f->wall_s_max == Approx(*std::max_element(wall.begin(), wall.end())).margin(0.05));
+    CHECK(std::isnan(f->step_error_percent));  // not measured at this size
   }
   // The report presets say what is not measured yet; other names have no figures.
   const auto report = wetbase::sim::preset_figures(TestKind::kDcp, "report");
