@@ -453,18 +453,18 @@ std::optional<PresetFigures> preset_figures(TestKind kind, const std::string& pr
     }
     return f;
   }
-  if (preset == "standard" && lwd) {
+  if (preset == "standard") {
     f.seeds = 5;
-    f.mean = 314.7;
-    f.seed_sd_percent = 1.6;
-    f.wall_s_min = 221.7;
-    f.wall_s_max = 280.8;
-    f.source =
-        "bench/results/preset-spread/standard-lwd.jsonl (bench/preset-spread.sh, "
-        "2026-12-14); step and settle errors not measured at this size";
+    f.mean = lwd ? 314.7 : 6.04;
+    f.seed_sd_percent = lwd ? 1.6 : 25.5;
+    f.wall_s_min = lwd ? 221.7 : 111.2;
+    f.wall_s_max = lwd ? 280.8 : 158.3;
+    f.source = std::string("bench/results/preset-spread/standard-") + (lwd ? "lwd" : "dcp") +
+               ".jsonl (bench/preset-spread.sh, 2026-12-14); step and settle errors not "
+               "measured at this size";
     return f;
   }
-  if (preset == "report" || preset == "standard") {
+  if (preset == "report") {
     f.source = "not measured yet (docs/accuracy.md, \"The presets\")";
     return f;
   }

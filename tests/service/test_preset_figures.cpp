@@ -84,32 +84,35 @@ TEST_CASE("Preset figures are those of the committed accuracy studies", "[preset
     CHECK(f.step_error_standard_errors ==
           Approx(standard_errors(step_preset, step_reference, headline)).margin(0.05));
   }
-  // The standard LWD's spread: bench/preset-spread.sh's result lines.
-  {
-    std::ifstream in(std::string(WETBASE_SOURCE_DIR) +
-                     "/bench/results/preset-spread/standard-lwd.jsonl");
+  // The standard presets' spread: bench/preset-spread.sh's result lines.
+  for (const TestKind kind : {TestKind::kLwd, TestKind::kDcp}) {
+    const bool lwd = kind == TestKind::kLwd;
+    INFO((lwd ? "standard lwd" : "standard dcp"));
+    std::ifstream in(std::string(WETBASE_SOURCE_DIR) + "/bench/results/preset-spread/standard-" +
+                     (lwd ? "lwd" : "dcp") + ".jsonl");
     REQUIRE(in.good());
-    std::vector<double> delta, wall;
+    std::vector<double> value, wall;
     for (std::string line; std::getline(in, line);) {
       if (line.empty() || line[0] == '#')
         continue;
       const json r = json::parse(line);
       CHECK(r.at("preset") == "standard");
-      delta.push_back(r.at("deflection_um").get<double>());
+      value.push_back(r.at(lwd ? "deflection_um" : "dpi_mm_per_blow").get<double>());
       wall.push_back(r.at("wall_s").get<double>());
     }
-    REQUIRE(delta.size() >= 2);
+    REQUIRE(value.size() >= 2);
     double mean = 0;
-    for (double d : delta)
-      mean += d / static_cast<double>(delta.size());
+    for (double d : value)
+      mean += d / static_cast<double>(value.size());
     double ss = 0;
-    for (double d : delta)
+    for (double d : value)
       ss += (d - mean) * (d - mean);
-    const double sd = std::sqrt(ss / static_cast<double>(delta.size() - 1));  // sample sd
-    const auto f = wetbase::sim::preset_figures(TestKind::kLwd, "standard");
+    const double sd = std::sqrt(ss / static_cast<double>(value.size() - 1));  // sample sd
+    const auto f = wetbase::sim::preset_figures(kind, "standard");
     REQUIRE(f.has_value());
-    CHECK(f->seeds == static_cast<int>(delta.size()));
-    CHECK(f->mean == Approx(mean).margin(0.05));
+    CHECK(f->seeds == static_cast<int>(value.size()));
+    // Rounded to the digits shown: half a unit of the last one.
+    CHECK(f->mean == Approx(mean).margin(lwd ? 0.05 : 0.005));
     CHECK(f->seed_sd_percent == Approx(100 * sd / mean).margin(0.05));
     CHECK(f->wall_s_min == Approx(*std::min_element(wall.begin(), wall.end())).margin(0.05));
     CHECK(f->wall_s_max == Approx(*std::max_element(wall.begin(), wall.end())).margin(0.05));
