@@ -188,6 +188,8 @@ class Runner {
           (control_.stop_at_step > 0 && w.state().step >= control_.stop_at_step)) {
         p.monitor = monitor.memory();
         p.wall_s += seconds_since(wall_start);
+        // The run's wall time so far, so that a resumed run reports the sum of its legs.
+        progress_.wall_s += seconds_since(leg_start_);
         save(w);
         throw Interrupted("interrupted in phase '" + spec.name +
                           "' at t = " + std::to_string(w.time_s()) + " s" +
@@ -307,6 +309,7 @@ class Runner {
   const RunControl& control_;
   ProcedureProgress& progress_;
   std::uint64_t history_every_ = 1;
+  const Clock::time_point leg_start_ = Clock::now();  // this call of run_procedure
 };
 
 void park(World& w, std::size_t b) {

@@ -261,6 +261,11 @@ TEST_CASE("LWD: phases end by their rules, the specimen is cached, and a resumed
   CHECK(resumed.peak_deflections_um == first.peak_deflections_um);
   CHECK(resumed.loading_peak_deflections_um == first.loading_peak_deflections_um);
   CHECK(resumed.phases.size() == first.phases.size());
+  // Its wall time is the sum of both legs: at least the phases', which span both.
+  double phases_wall_s = 0.0;
+  for (const PhaseRecord& p : resumed.phases)
+    phases_wall_s += p.wall_s;
+  CHECK(resumed.wall_s >= phases_wall_s);
 }
 
 TEST_CASE("A hold after the LWD: the specimen stays at rest, and a hold resumes or extends a run",
