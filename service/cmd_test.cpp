@@ -92,8 +92,13 @@ json preset_figures_json(const sim::PresetFigures& f) {
 std::string preset_figures_line(const sim::PresetFigures& f, const std::string& preset) {
   char line[400];
   if (std::isnan(f.seed_sd_percent)) {
-    std::snprintf(line, sizeof line, "  preset %s: error and seed spread %s\n", preset.c_str(),
-                  f.source.c_str());
+    if (f.seeds > 0)
+      std::snprintf(line, sizeof line, "  preset %s: %d seed measured (%s %.4g in %.0f s); %s\n",
+                    preset.c_str(), f.seeds, f.quantity.c_str(), f.mean, f.wall_s_min,
+                    f.source.c_str());
+    else
+      std::snprintf(line, sizeof line, "  preset %s: error and seed spread %s\n", preset.c_str(),
+                    f.source.c_str());
     return line;
   }
   std::string text =

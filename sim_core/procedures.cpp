@@ -467,6 +467,16 @@ std::optional<PresetFigures> preset_figures(TestKind kind, const std::string& pr
                "measured at this size";
     return f;
   }
+  if (preset == "report" && lwd) {
+    // One seed: its value and wall time, no spread yet (seeds 2 and 3 are to run).
+    f.seeds = 1;
+    f.mean = 403.1;
+    f.wall_s_min = f.wall_s_max = 11799.2;
+    f.source =
+        "bench/results/report/report-lwd-dry-s1.json (seed 1, 2026-12-14, 1-2 threads on "
+        "a shared machine; the protocol's phases); seed spread and errors not measured";
+    return f;
+  }
   if (preset == "report") {
     f.source = "not measured yet (docs/accuracy.md, \"The presets\")";
     return f;

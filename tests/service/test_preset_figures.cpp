@@ -118,6 +118,24 @@ TEST_CASE("Preset figures are those of the committed accuracy studies", "[preset
     CHECK(f->wall_s_max == Approx(*std::max_element(wall.begin(), wall.end())).margin(0.05));
     CHECK(std::isnan(f->step_error_percent));  // not measured at this size
   }
+  // The report LWD: seed 1's Delta and the wall time of its protocol (its phases before the hold).
+  {
+    std::ifstream in(std::string(WETBASE_SOURCE_DIR) +
+                     "/bench/results/report/report-lwd-dry-s1.json");
+    REQUIRE(in.good());
+    const json r = json::parse(in);
+    double protocol_wall_s = 0.0;
+    for (const json& p : r.at("phases")) {
+      if (p.at("name").get<std::string>().rfind("hold ", 0) != 0)
+        protocol_wall_s += p.at("wall_s").get<double>();
+    }
+    const auto f = wetbase::sim::preset_figures(TestKind::kLwd, "report");
+    REQUIRE(f.has_value());
+    CHECK(f->seeds == 1);
+    CHECK(f->mean == Approx(r.at("deflection_um").get<double>()).margin(0.05));
+    CHECK(f->wall_s_min == Approx(protocol_wall_s).margin(0.05));
+    CHECK(std::isnan(f->seed_sd_percent));  // one seed
+  }
   // The report presets say what is not measured yet; other names have no figures.
   const auto report = wetbase::sim::preset_figures(TestKind::kDcp, "report");
   REQUIRE(report.has_value());
