@@ -221,7 +221,7 @@ json progress_json(const sim::ProcedureProgress& p) {
             {"wall_s", p.phase.wall_s},
             {"reference_z_m", p.phase.reference_z_m},
             {"lowest_z_m", p.phase.lowest_z_m},
-            {"lowest_in_loading_z_m", p.phase.lowest_in_loading_z_m},
+            {"lowest_in_loading_z_m", number_or_null(p.phase.lowest_in_loading_z_m)},
             {"monitor",
              {{"settled", m.settled},
               {"started", m.started},
@@ -275,8 +275,9 @@ sim::ProcedureProgress progress_from_json(const json& j) {
   p.phase.reference_z_m = ph.at("reference_z_m").get<double>();
   p.phase.lowest_z_m = ph.at("lowest_z_m").get<double>();
   // Runs saved before the loading window existed: NaN, so their cycle reads as not measured.
+  // NaN (saved as null) when the phase was itself resumed from such a run.
   p.phase.lowest_in_loading_z_m =
-      ph.contains("lowest_in_loading_z_m") ? ph.at("lowest_in_loading_z_m").get<double>() : NAN;
+      ph.contains("lowest_in_loading_z_m") ? num(ph.at("lowest_in_loading_z_m")) : NAN;
   const json& m = ph.at("monitor");
   sim::SettleMonitor::Memory& mm = p.phase.monitor;
   mm.settled = m.at("settled").get<bool>();

@@ -57,6 +57,9 @@ add_test(NAME cli.lwd_hold_range COMMAND ${WETBASE_EXE} lwd --hold-until 300 --j
 set_tests_properties(cli.lwd_hold_range PROPERTIES PASS_REGULAR_EXPRESSION "\"field\":\"--hold-until\".*in \\[0, 100\\]")
 add_test(NAME cli.lwd_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume.sh ${WETBASE_EXE}
          ${CMAKE_CURRENT_SOURCE_DIR}/cli/tiny-lwd.json ${CMAKE_CURRENT_BINARY_DIR}/resume-work 150000)
+add_test(NAME cli.lwd_resume_older_progress COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume.sh
+         ${WETBASE_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/tiny-lwd.json
+         ${CMAKE_CURRENT_BINARY_DIR}/resume-older-work 150000 older)
 
 # Moisture models through the command line: liquid bridges sized after the drop survive a
 # stop and resume (the distribution is in progress.json); physical inputs out of range are
