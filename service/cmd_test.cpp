@@ -119,7 +119,16 @@ std::string preset_figures_line(const sim::PresetFigures& f, const std::string& 
   return text + "; average seeds before reading smaller differences (docs/accuracy.md)\n";
 }
 
-json test_result_json(const sim::TestResult& r, const sim::ProcedureDef& def) {
+// The preset's measured figures, when they describe this definition.
+std::optional<sim::PresetFigures> applicable_preset_figures(const sim::ProcedureDef& def) {
+  auto figures = sim::preset_figures(def.kind, def.preset);
+  if (figures && !is_unmodified_preset(def))
+    figures.reset();
+  return figures;
+}
+
+json test_result_json(const sim::TestResult& r, const sim::ProcedureDef& def,
+                      const std::optional<sim::PresetFigures>& figures) {
   json out;
   out["test"] = r.kind == sim::TestKind::kLwd ? "lwd" : "dcp";
   out["preset"] = r.preset;
@@ -127,10 +136,7 @@ json test_result_json(const sim::TestResult& r, const sim::ProcedureDef& def) {
     out["deflection_um"] = r.deflection_um;
     out["modulus_MPa"] = r.modulus_MPa;
     out["peak_deflections_um"] = r.peak_deflections_um;
-    json loading = json::array();
-    for (double d : r.loading_peak_deflections_um)
-      loading.push_back(number_or_null(d));
-    out["loading_peak_deflections_um"] = loading;
+    out["loading_peak_deflections_um"] = numbers_or_null(r.loading_peak_deflections_um);
     out["loading_deflection_um"] = number_or_null(r.loading_deflection_um);
     out["loading_modulus_MPa"] = number_or_null(r.loading_modulus_MPa);
     out["permanent_set_um"] = r.permanent_set_um;
@@ -183,8 +189,7 @@ json test_result_json(const sim::TestResult& r, const sim::ProcedureDef& def) {
                    {"instrument_height_change_mm", number_or_null(h.instrument_height_change_mm)},
                    {"largest_mean_speed_m_per_s", h.largest_mean_speed_m_per_s}};
   }
-  if (const auto figures = sim::preset_figures(def.kind, def.preset);
-      figures && is_unmodified_preset(def))
+  if (figures)
     out["preset_figures"] = preset_figures_json(*figures);
   out["seed"] = r.seed;
   out["threads"] = r.threads;
@@ -207,9 +212,6 @@ json progress_json(const sim::ProcedureProgress& p) {
   json frames = json::array();
   for (const sim::VtkFrame& f : p.vtk_frames)
     frames.push_back({f.time_s, f.file});
-  json loading_peaks = json::array();  // NaN (cycles of older runs) as null
-  for (double d : p.loading_peak_deflections_m)
-    loading_peaks.push_back(number_or_null(d));
   const sim::SettleMonitor::Memory& m = p.phase.monitor;
   return {{"format", 1},
           {"stage", p.stage},
@@ -238,7 +240,7 @@ json progress_json(const sim::ProcedureProgress& p) {
           {"compacted_fill_height_m", p.compacted_fill_height_m},
           {"compacted_solid_fraction", p.compacted_solid_fraction},
           {"peak_deflections_m", p.peak_deflections_m},
-          {"loading_peak_deflections_m", loading_peaks},
+          {"loading_peak_deflections_m", numbers_or_null(p.loading_peak_deflections_m)},
           {"permanent_sets_m", p.permanent_sets_m},
           {"initial_penetration_m", p.initial_penetration_m},
           {"penetrations_m", p.penetrations_m},
@@ -610,7 +612,8 @@ int test_command(sim::TestKind kind, const std::vector<std::string>& raw) {
   try {
     const sim::TestResult result = sim::run_procedure(def, control, resuming ? &resumed : nullptr);
     std::signal(SIGINT, SIG_DFL);
-    const json out = test_result_json(result, def);
+    const std::optional<sim::PresetFigures> figures = applicable_preset_figures(def);
+    const json out = test_result_json(result, def, figures);
     if (!out_dir.empty())
       write_atomically(out_dir + "/result.json", out.dump(2) + "\n");
     if (json_out) {
@@ -634,8 +637,7 @@ int test_command(sim::TestKind kind, const std::vector<std::string>& raw) {
                   result.fill_height_mm, result.solid_fraction);
     }
     if (!json_out) {
-      if (const auto figures = sim::preset_figures(def.kind, def.preset);
-          figures && is_unmodified_preset(def))
+      if (figures)
         std::printf("%s", preset_figures_line(*figures, def.preset).c_str());
       std::printf("  %zu particles, dt %.3g s, %.3f s simulated in %.1f s wall, state hash %s\n",
                   result.particles, result.dt_s, result.simulated_s, result.wall_s,

@@ -9,6 +9,13 @@ nlohmann::json number_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
 
+nlohmann::json numbers_or_null(const std::vector<double>& v) {
+  nlohmann::json out = nlohmann::json::array();
+  for (double x : v)
+    out.push_back(number_or_null(x));
+  return out;
+}
+
 std::string hex64(std::uint64_t v) {
   char buf[20];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));

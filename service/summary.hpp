@@ -13,6 +13,8 @@ namespace wetbase::service {
 std::string hex64(std::uint64_t v);
 // A finite number, or JSON null for NaN and infinities (JSON has no NaN).
 nlohmann::json number_or_null(double v);
+// The same for each element: a JSON array with null where v has NaN or an infinity.
+nlohmann::json numbers_or_null(const std::vector<double>& v);
 
 // Pareto front of (cost, error) points, both to be small: true where no other point is at
 // least as good in both and better in one. A NaN point (a failed run) is never on the front

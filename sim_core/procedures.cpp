@@ -188,8 +188,7 @@ class Runner {
           (control_.stop_at_step > 0 && w.state().step >= control_.stop_at_step)) {
         p.monitor = monitor.memory();
         p.wall_s += seconds_since(wall_start);
-        // The run's wall time so far, so that a resumed run reports the sum of its legs.
-        progress_.wall_s += seconds_since(leg_start_);
+        add_leg_wall_time();
         save(w);
         throw Interrupted("interrupted in phase '" + spec.name +
                           "' at t = " + std::to_string(w.time_s()) + " s" +
@@ -256,6 +255,10 @@ class Runner {
     if (!previous.empty() && previous != name)
       std::filesystem::remove(control_.checkpoint_dir + "/" + previous);
   }
+
+  // Adds this call of run_procedure's wall time to the progress, once, as it ends or is
+  // interrupted, so that a resumed run reports the sum of its legs.
+  void add_leg_wall_time() { progress_.wall_s += seconds_since(leg_start_); }
 
   void set_history_every(std::uint64_t steps) {
     history_every_ = std::max<std::uint64_t>(1, steps);
@@ -422,7 +425,19 @@ double mean_of_last(const std::vector<double>& v, std::size_t n) {
   return n ? sum / static_cast<double>(n) : 0.0;
 }
 
+// Delta of eq 3 from per-cycle values (seating first): the mean of the last 3 measured cycles.
+double mean_of_measured_cycles(const std::vector<double>& per_cycle, int seating_cycles) {
+  const std::size_t seating =
+      std::min(per_cycle.size(), static_cast<std::size_t>(std::max(0, seating_cycles)));
+  return mean_of_last({per_cycle.begin() + static_cast<std::ptrdiff_t>(seating), per_cycle.end()},
+                      3);
+}
+
 }  // namespace
+
+bool is_hold_phase(const std::string& phase_name) {
+  return phase_name.starts_with("hold ");
+}
 
 std::optional<PresetFigures> preset_figures(TestKind kind, const std::string& preset) {
   // Copied, rounded, from the committed study outputs named in `source`;
@@ -672,7 +687,7 @@ ProcedureDef procedure_preset(TestKind kind, const std::string& preset) {
 std::optional<HoldSummary> summarize_hold(const std::vector<HistoryRow>& history) {
   std::vector<const HistoryRow*> rows;
   for (const HistoryRow& h : history) {
-    if (h.phase.starts_with("hold "))
+    if (is_hold_phase(h.phase))
       rows.push_back(&h);
   }
   if (rows.empty())
@@ -706,7 +721,6 @@ std::optional<HoldSummary> summarize_hold(const std::vector<HistoryRow>& history
 TestResult run_procedure(const ProcedureDef& def, const RunControl& control,
                          const ProcedureProgress* resume) {
   validate_procedure(def);
-  const auto wall_start = Clock::now();
   ProcedureProgress progress = resume ? *resume : ProcedureProgress{};
   Runner runner(def, control, progress);
   World w(procedure_scene(def, false));
@@ -869,9 +883,8 @@ TestResult run_procedure(const ProcedureDef& def, const RunControl& control,
     // existed resumes here with its cycle counter.
     const double dt = w.time_step_s();
     while (w.time_s() < def.hold_until_s - 0.5 * dt) {
-      const auto done =
-          std::count_if(progress.phases.begin(), progress.phases.end(),
-                        [](const PhaseRecord& r) { return r.name.starts_with("hold "); });
+      const auto done = std::count_if(progress.phases.begin(), progress.phases.end(),
+                                      [](const PhaseRecord& r) { return is_hold_phase(r.name); });
       const std::string name = "hold " + std::to_string(done + 1);
       // A resumed segment keeps its start, hence its end.
       const bool resumed = progress.phase.active && progress.phase.name == name;
@@ -884,7 +897,7 @@ TestResult run_procedure(const ProcedureDef& def, const RunControl& control,
     }
     progress.stage = hold_stage + 1;  // done
   }
-  progress.wall_s += seconds_since(wall_start);
+  runner.add_leg_wall_time();
   runner.save(w);
 
   TestResult r;
@@ -913,26 +926,17 @@ TestResult run_procedure(const ProcedureDef& def, const RunControl& control,
       r.peak_deflections_um.push_back(1e6 * progress.peak_deflections_m[k]);
       r.permanent_set_um.push_back(1e6 * progress.permanent_sets_m[k]);
     }
-    const std::vector<double> measured(
-        progress.peak_deflections_m.begin() +
-            std::min<std::ptrdiff_t>(
-                def.lwd.seating_cycles,
-                static_cast<std::ptrdiff_t>(progress.peak_deflections_m.size())),
-        progress.peak_deflections_m.end());
-    r.deflection_um = 1e6 * mean_of_last(measured, 3);
+    r.deflection_um =
+        1e6 * mean_of_measured_cycles(progress.peak_deflections_m, def.lwd.seating_cycles);
     r.modulus_MPa = lwd_modulus_MPa(def.lwd, r.deflection_um);
     for (double d : progress.loading_peak_deflections_m)
       r.loading_peak_deflections_um.push_back(1e6 * d);
-    const std::vector<double>& loading = progress.loading_peak_deflections_m;
-    const std::vector<double> measured_loading(
-        loading.begin() + std::min<std::ptrdiff_t>(def.lwd.seating_cycles,
-                                                   static_cast<std::ptrdiff_t>(loading.size())),
-        loading.end());
-    r.loading_deflection_um = 1e6 * mean_of_last(measured_loading, 3);
+    r.loading_deflection_um =
+        1e6 * mean_of_measured_cycles(progress.loading_peak_deflections_m, def.lwd.seating_cycles);
     r.loading_modulus_MPa = lwd_modulus_MPa(def.lwd, r.loading_deflection_um);
     const auto last_cycle =
         std::find_if(r.phases.rbegin(), r.phases.rend(),
-                     [](const PhaseRecord& p) { return !p.name.starts_with("hold "); });
+                     [](const PhaseRecord& p) { return !is_hold_phase(p.name); });
     r.converged =
         last_cycle != r.phases.rend() && last_cycle->ended.find("converged") != std::string::npos;
   } else {

@@ -241,7 +241,9 @@ struct HoldSummary {
   double largest_mean_speed_m_per_s = 0.0;
 };
 
-// Summary of the rows of `history` whose phase starts with "hold" (std::nullopt without any).
+// Whether a phase (PhaseRecord::name, HistoryRow::phase) is a segment of the hold.
+bool is_hold_phase(const std::string& phase_name);
+// Summary of the rows of `history` in hold phases (std::nullopt without any).
 std::optional<HoldSummary> summarize_hold(const std::vector<HistoryRow>& history);
 
 struct TestResult {

@@ -69,20 +69,21 @@ TEST_CASE("Preset figures are those of the committed accuracy studies", "[preset
     CHECK(f.wall_s_min == Approx(wall_min).margin(0.05));
     CHECK(f.wall_s_max == Approx(wall_max).margin(0.05));
 
-    const json& settle_preset = setting(settle, "settle tol x1.00");
-    const json& settle_reference = setting(settle, settle.at("reference").get<std::string>());
-    CHECK(f.settle_error_percent ==
-          Approx(100 * settle_preset.at("errors").at(headline).get<double>()).margin(0.05));
-    CHECK(f.settle_error_standard_errors ==
-          Approx(standard_errors(settle_preset, settle_reference, headline)).margin(0.05));
-
-    const json step = study_output("accuracy-" + test + "-step.json");
-    const json& step_preset = setting(step, "dt x1.00");
-    const json& step_reference = setting(step, step.at("reference").get<std::string>());
-    CHECK(f.step_error_percent ==
-          Approx(100 * step_preset.at("errors").at(headline).get<double>()).margin(0.05));
-    CHECK(f.step_error_standard_errors ==
-          Approx(standard_errors(step_preset, step_reference, headline)).margin(0.05));
+    // A knob's error: the preset's setting against the study's reference, in % and in
+    // standard errors of the difference.
+    const auto check_error = [&](const json& study, const std::string& preset_setting,
+                                 double percent, double standard_errors_of_it) {
+      INFO(preset_setting);
+      const json& at_preset = setting(study, preset_setting);
+      const json& reference = setting(study, study.at("reference").get<std::string>());
+      CHECK(percent ==
+            Approx(100 * at_preset.at("errors").at(headline).get<double>()).margin(0.05));
+      CHECK(standard_errors_of_it ==
+            Approx(standard_errors(at_preset, reference, headline)).margin(0.05));
+    };
+    check_error(settle, "settle tol x1.00", f.settle_error_percent, f.settle_error_standard_errors);
+    check_error(study_output("accuracy-" + test + "-step.json"), "dt x1.00", f.step_error_percent,
+                f.step_error_standard_errors);
   }
   // The standard presets' spread: bench/preset-spread.sh's result lines.
   for (const TestKind kind : {TestKind::kLwd, TestKind::kDcp}) {
@@ -126,7 +127,7 @@ TEST_CASE("Preset figures are those of the committed accuracy studies", "[preset
     const json r = json::parse(in);
     double protocol_wall_s = 0.0;
     for (const json& p : r.at("phases")) {
-      if (p.at("name").get<std::string>().rfind("hold ", 0) != 0)
+      if (!wetbase::sim::is_hold_phase(p.at("name").get<std::string>()))
         protocol_wall_s += p.at("wall_s").get<double>();
     }
     const auto f = wetbase::sim::preset_figures(TestKind::kLwd, "report");
