@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 
 #include <nlohmann/json.hpp>
 
@@ -209,6 +210,18 @@ int study_command(const std::vector<std::string>& raw) {
 
   const bool lwd = base.kind == sim::TestKind::kLwd;
   const char* value_name = lwd ? "deflection_um" : "dpi_mm_per_blow";
+  // A definition runs once: the ladder's preset row (dt x1, settle tol x1) and the seed spread
+  // are the same runs for the seeds they share, and a run of the report size takes hours.
+  std::map<std::string, Outcome> finished;
+  int reused_runs = 0;
+  const auto run_once = [&](const sim::ProcedureDef& def) {
+    const std::string key = procedure_to_json(def).dump();
+    if (const auto hit = finished.find(key); hit != finished.end()) {
+      ++reused_runs;
+      return hit->second;
+    }
+    return finished[key] = run_one(def, cache_dir);
+  };
   std::vector<Outcome> outcomes;
   for (const Setting& s : settings) {
     std::vector<Outcome> runs;
@@ -216,7 +229,7 @@ int study_command(const std::vector<std::string>& raw) {
       sim::ProcedureDef def = base;
       s.apply(def);
       def.specimen.seed = base.specimen.seed + static_cast<std::uint64_t>(k);
-      runs.push_back(run_one(def, cache_dir));
+      runs.push_back(run_once(def));
     }
     outcomes.push_back(average(runs));
     std::fprintf(stderr, "study: %-28s %s %10.4g  wall %7.1f s%s\n", s.name.c_str(), value_name,
@@ -229,7 +242,7 @@ int study_command(const std::vector<std::string>& raw) {
   for (int k = 0; k < seeds; ++k) {
     sim::ProcedureDef def = base;
     def.specimen.seed = base.specimen.seed + static_cast<std::uint64_t>(k);
-    replicates.push_back(run_one(def, cache_dir));
+    replicates.push_back(run_once(def));
     std::fprintf(stderr, "study: seed %-23llu %s %10.4g  wall %7.1f s\n",
                  static_cast<unsigned long long>(def.specimen.seed), value_name,
                  replicates.back().value, replicates.back().wall_s);
@@ -287,6 +300,7 @@ int study_command(const std::vector<std::string>& raw) {
                     {"preset", base.preset},
                     {"ladder", ladder_name},
                     {"seeds_per_setting", seeds_per_setting},
+                    {"reused_runs", reused_runs},
                     {"reference", settings.front().name},
                     {"settings", rows},
                     {"seed_spread",

@@ -104,7 +104,7 @@ add_test(NAME cli.study_accuracy_ci COMMAND ${WETBASE_EXE} study accuracy --test
          --scene ${CMAKE_CURRENT_SOURCE_DIR}/cli/tiny-lwd.json --ladder ci --seeds 2
          --cache-dir ${CMAKE_CURRENT_BINARY_DIR}/study-cache --json)
 set_tests_properties(cli.study_accuracy_ci PROPERTIES PASS_REGULAR_EXPRESSION
-                     "\"reference\":\"dt x0.50\".*\"relative_sd\":[0-9.e+-]+")
+                     "\"reference\":\"dt x0.50\".*\"reused_runs\":1,.*\"relative_sd\":[0-9.e+-]+")
 add_test(NAME cli.study_bad_test COMMAND ${WETBASE_EXE} study accuracy --test cbr)
 set_tests_properties(cli.study_bad_test PROPERTIES PASS_REGULAR_EXPRESSION "--test must be lwd or dcp")
 
