@@ -62,6 +62,8 @@ json moisture_echo(const sim::TestResult& r, const sim::ProcedureDef& def) {
         su->suction_Pa * std::numbers::pi * mean_radius * mean_radius;
   }
 #endif
+  if (r.exponential_decay_length_m)
+    derived["decay_length_mm"] = 1e3 * *r.exponential_decay_length_m;
   if (r.bridges) {
     derived["water_volume_cm3"] = 1e6 * r.bridges->water_volume_m3;
     derived["bridge_volume_mm3"] = 1e9 * r.bridges->bridge_volume_m3;
@@ -399,7 +401,8 @@ std::string usage(const char* name) {
   return std::string("usage: wetbase ") + name +
          " [--preset quick|standard|report] [--scene FILE]\n"
          "         [--moisture-model none|suction|exponential|liquid-bridge|composition|hybrid]\n"
-         "         [--suction-kPa T] [--exp-force-N F --exp-decay-mm R --exp-cutoff-mm S]\n"
+         "         [--suction-kPa T] [--exp-force-N F --exp-cutoff-mm S [--exp-decay-mm R]]\n"
+         "                              (exponential; R default: volume-averaged radius)\n"
          "         [--moisture-pct W] [--surface-tension-factor G | --surface-tension-N-per-m G |\n"
          "          --prototype-diameter-mm D] [--contact-angle-deg A]      (liquid-bridge)\n"
          "         [--moisture-vol-pct W --silt-pct S] [--clay-pct C] [--bulk-density RHO]\n"

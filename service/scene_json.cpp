@@ -251,7 +251,9 @@ MoistureInput parse_moisture_input(const json& j,
   } else if (law == "exponential") {
     sim::ExponentialMoisture e;
     e.max_force_N = r.number("max_force_N", 0.0, 0.0, 1e6, "in [0, 1e6] N");
-    e.bulk_radius_m = r.positive("bulk_radius_m", 0.005, 1.0, "in (0, 1] m");
+    // Absent or 0: the volume-averaged radius of the scene's particles (report Fig 106).
+    e.bulk_radius_m =
+        r.number("bulk_radius_m", 0.0, 0.0, 1.0, "in [0, 1] m (0: the volume-averaged radius)");
     e.critical_half_separation_m =
         r.number("critical_half_separation_m", 0.0, 0.0, 1.0, "in [0, 1] m");
     out.law = e;

@@ -29,8 +29,11 @@ struct NoMoisture {
 //       = 0                             delta_n < -2 S_cr
 struct ExponentialMoisture {
   static constexpr bool kActive = true;
-  double max_force_N = 0.0;                 // F_max (unit: N)
-  double bulk_radius_m = 0.0;               // R_m (unit: m)
+  double max_force_N = 0.0;  // F_max (unit: N)
+  // R_m (unit: m); 0 stands for the volume-averaged radius of the scene's particles,
+  // sum r^4 / sum r^3, as the PFC scripts set it (am_Rm = am_volrad, report Fig 106). World
+  // replaces it by that value (resolve_moisture).
+  double bulk_radius_m = 0.0;
   double critical_half_separation_m = 0.0;  // S_cr (unit: m)
 
   double force_N(double overlap_m, double, double) const {

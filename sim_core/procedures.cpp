@@ -915,6 +915,10 @@ TestResult run_procedure(const ProcedureDef& def, const RunControl& control,
   r.specimen_from_cache = progress.specimen_from_cache;
   if (def.liquid_bridge)
     r.bridges = progress.bridges;
+#ifndef WETBASE_DRY_ONLY
+  if (const auto* e = std::get_if<ExponentialMoisture>(&w.model().scene.moisture))
+    r.exponential_decay_length_m = e->bulk_radius_m;
+#endif
   r.hold = summarize_hold(progress.history);
   r.compaction_solid_fractions = progress.compaction_solid_fractions;
   r.solid_fraction = progress.compacted_solid_fraction;

@@ -282,7 +282,9 @@ struct TestResult {
   bool specimen_from_cache = false;
   Gradation gradation;
   std::optional<BridgeDistribution> bridges;  // Model I only
-  std::optional<HoldSummary> hold;            // with ProcedureDef::hold_until_s
+  // The exponential law's decay length R_m as run (the volume-averaged radius unless given).
+  std::optional<double> exponential_decay_length_m;
+  std::optional<HoldSummary> hold;  // with ProcedureDef::hold_until_s
 };
 
 // The run was stopped on request; a checkpoint to resume from has been written.

@@ -38,8 +38,8 @@ void validate_moisture(const SceneDef& s) {
   if (const auto* e = std::get_if<ExponentialMoisture>(&s.moisture)) {
     require(std::isfinite(e->max_force_N) && e->max_force_N >= 0, "moisture.max_force_N",
             ">= 0 and finite", e->max_force_N);
-    require(std::isfinite(e->bulk_radius_m) && e->bulk_radius_m > 0, "moisture.bulk_radius_m",
-            "> 0 and finite", e->bulk_radius_m);
+    require(std::isfinite(e->bulk_radius_m) && e->bulk_radius_m >= 0, "moisture.bulk_radius_m",
+            ">= 0 and finite (0: the volume-averaged particle radius)", e->bulk_radius_m);
     require(std::isfinite(e->critical_half_separation_m) && e->critical_half_separation_m >= 0,
             "moisture.critical_half_separation_m", ">= 0 and finite",
             e->critical_half_separation_m);
@@ -62,6 +62,16 @@ bool pair_within(const NeighborList& nl, const std::vector<Vec3>& x,
   const std::uint32_t i = nl.first[k], j = nl.second[k];
   const double reach = radius_m[i] + radius_m[j] + gap_m;
   return norm_sq(x[j] - x[i]) < reach * reach;
+}
+
+// The law with what it leaves to the scene filled in from the particles' radii.
+MoistureLaw resolve_moisture(MoistureLaw law, const std::vector<double>& radius_m) {
+#ifndef WETBASE_DRY_ONLY
+  if (auto* e = std::get_if<ExponentialMoisture>(&law); e && e->bulk_radius_m == 0.0)
+    e->bulk_radius_m = volume_averaged_radius_m(radius_m);
+#endif
+  (void)radius_m;
+  return law;
 }
 
 double smallest_mass(const Model& m) {
@@ -96,6 +106,15 @@ double moisture_speed_bound(const MoistureLaw& law, double min_radius_m, double 
 }
 
 }  // namespace
+
+double volume_averaged_radius_m(const std::vector<double>& radius_m) {
+  double weighted = 0.0, volume = 0.0;
+  for (double r : radius_m) {
+    weighted += r * r * r * r;
+    volume += r * r * r;
+  }
+  return weighted / volume;
+}
 
 void validate_scene(const SceneDef& s) {
   if (s.materials.empty())
@@ -246,10 +265,11 @@ World::World(const SceneDef& scene) {
   }
   m.skin_m = scene.skin_fraction_of_min_radius * m.min_radius_m;
   m.active_skin_m = std::min(m.skin_m, kActiveSkinFractionOfMinRadius * m.min_radius_m);
-  m.moisture_range_m =
-      std::visit([&](const auto& law) { return law.max_range_m(m.max_radius_m); }, scene.moisture);
+  m.scene.moisture = resolve_moisture(scene.moisture, m.radius_m);
+  m.moisture_range_m = std::visit([&](const auto& law) { return law.max_range_m(m.max_radius_m); },
+                                  m.scene.moisture);
   m.moisture_speed_bound_m_per_s =
-      moisture_speed_bound(scene.moisture, m.min_radius_m, smallest_mass(m));
+      moisture_speed_bound(m.scene.moisture, m.min_radius_m, smallest_mass(m));
 
   State& s = state_;
   s.position_m.resize(n);
@@ -295,11 +315,11 @@ void World::set_moisture(const MoistureLaw& law) {
                      "the liquid-bridge table does not cover the scene's smallest radius");
 #endif
   validate_moisture(probe);
-  model_.scene.moisture = law;
-  model_.moisture_range_m =
-      std::visit([&](const auto& l) { return l.max_range_m(model_.max_radius_m); }, law);
+  model_.scene.moisture = resolve_moisture(law, model_.radius_m);
+  model_.moisture_range_m = std::visit(
+      [&](const auto& l) { return l.max_range_m(model_.max_radius_m); }, model_.scene.moisture);
   model_.moisture_speed_bound_m_per_s =
-      moisture_speed_bound(law, model_.min_radius_m, smallest_mass(model_));
+      moisture_speed_bound(model_.scene.moisture, model_.min_radius_m, smallest_mass(model_));
   rebuild_pending_ = true;
 }
 

@@ -231,4 +231,8 @@ class World {
 // Validates a scene; throws SceneError for the first problem found.
 void validate_scene(const SceneDef& scene);
 
+// sum r^4 / sum r^3: the radius averaged over the particles' volume (the exponential law's
+// default decay length R_m, report Fig 106).
+double volume_averaged_radius_m(const std::vector<double>& radius_m);
+
 }  // namespace wetbase::sim

@@ -98,6 +98,15 @@ add_test(NAME cli.predict_inverse COMMAND ${WETBASE_EXE} predict --gn 4.3 --mois
 set_tests_properties(cli.predict_inverse PROPERTIES DEPENDS cli.fit_synthetic
   PASS_REGULAR_EXPRESSION "\"consistent_parameters\":\\{.*\"points\":\\[\\{\"deflection_um\"")
 
+# The exponential law without --exp-decay-mm runs with R_m = the specimen's volume-averaged radius
+# (report Fig 106): tiny-lwd's spheres are 12 mm +/- 10 %, so it lies in [10.8, 13.2] mm.
+add_test(NAME cli.exponential_default_decay_length COMMAND ${WETBASE_EXE} lwd
+         --scene ${CMAKE_CURRENT_SOURCE_DIR}/cli/tiny-lwd.json --moisture-model exponential
+         --exp-force-N 0.2251 --exp-cutoff-mm 1.0647 --json
+         --cache-dir ${CMAKE_CURRENT_BINARY_DIR}/exp-cache)
+set_tests_properties(cli.exponential_default_decay_length PROPERTIES PASS_REGULAR_EXPRESSION
+                     "\"decay_length_mm\":1(0\\.[89]|1\\.|2\\.|3\\.[01])")
+
 # The accuracy study in CI size: the tiny LWD scene at two step sizes and two seeds; the JSON
 # carries the errors against the finer step and the seed spread (docs/accuracy.md).
 add_test(NAME cli.study_accuracy_ci COMMAND ${WETBASE_EXE} study accuracy --test lwd

@@ -20,6 +20,33 @@ TEST_CASE("exponential (PFC) law: F_max in contact, exponential decay, cutoff at
   CHECK(law.max_range_m(0.01) == 1e-3);
 }
 
+TEST_CASE("exponential law: R_m left at 0 is the particles' volume-averaged radius", "[moisture]") {
+  // Two spheres of 4 and 8 mm, 0.5 mm apart: sum r^4 / sum r^3 = (4^4 + 8^4) / (4^3 + 8^3) mm
+  // = 4352 / 576 mm = 7.5556 mm, the PFC scripts' am_volrad (report Fig 106).
+  const double r1 = 0.004, r2 = 0.008, gap = 0.5e-3;
+  const double volrad = (std::pow(r1, 4) + std::pow(r2, 4)) / (std::pow(r1, 3) + std::pow(r2, 3));
+  CHECK(volrad == Approx(4352.0 / 576.0 * 1e-3).epsilon(1e-14));
+  SceneDef s = free_space_scene();
+  s.particles = {sphere({0, 0, 0}, r1), sphere({r1 + r2 + gap, 0, 0}, r2)};
+  s.moisture = ExponentialMoisture{0.2251, 0.0, 1.0647e-3};  // report Fig 106's F_max, S_cr
+  World w(s);
+  const auto& law = std::get<ExponentialMoisture>(w.model().scene.moisture);
+  CHECK(law.bulk_radius_m == Approx(volrad).epsilon(1e-14));
+  CHECK(law.bulk_radius_m == Approx(volume_averaged_radius_m({r1, r2})).epsilon(0));
+  // The force across the gap uses it: F_max exp(-gap / (2 R_m)).
+  CHECK(w.state().force_N[0].x == Approx(0.2251 * std::exp(-gap / (2 * volrad))).epsilon(1e-12));
+  // An explicit R_m is kept, also when set after construction.
+  w.set_moisture(ExponentialMoisture{0.2251, 0.005, 1.0647e-3});
+  CHECK(std::get<ExponentialMoisture>(w.model().scene.moisture).bulk_radius_m == 0.005);
+  w.set_moisture(ExponentialMoisture{0.2251, 0.0, 1.0647e-3});
+  CHECK(std::get<ExponentialMoisture>(w.model().scene.moisture).bulk_radius_m ==
+        Approx(volrad).epsilon(1e-14));
+  // A negative R_m is refused with the field and the range.
+  s.moisture = ExponentialMoisture{0.2251, -0.001, 1.0647e-3};
+  CHECK_THROWS_WITH(
+      World(s), Catch::Contains("moisture.bulk_radius_m") && Catch::Contains(">= 0 and finite"));
+}
+
 TEST_CASE("suction law: F_max = tau pi R0^2, exp(-s / R0), rupture at 2 s = R0", "[moisture]") {
   const SuctionMoisture law{114e3};  // report's 114 kPa model suction
   const double r1 = 0.004, r2 = 0.006, r0 = 0.005;
