@@ -493,7 +493,13 @@ std::optional<PresetFigures> preset_figures(TestKind kind, const std::string& pr
     return f;
   }
   if (preset == "report") {
-    f.source = "not measured yet (docs/accuracy.md, \"The presets\")";
+    // One seed, as for the LWD.
+    f.seeds = 1;
+    f.mean = 7.07;
+    f.wall_s_min = f.wall_s_max = 9516.8;
+    f.source =
+        "bench/results/report/report-dcp-dry-s1.json (seed 1, 2026-12-14, 1 thread beside "
+        "another run; the phases' wall times); seed spread and errors not measured";
     return f;
   }
   return std::nullopt;

@@ -119,29 +119,30 @@ TEST_CASE("Preset figures are those of the committed accuracy studies", "[preset
     CHECK(f->wall_s_max == Approx(*std::max_element(wall.begin(), wall.end())).margin(0.05));
     CHECK(std::isnan(f->step_error_percent));  // not measured at this size
   }
-  // The report LWD: seed 1's Delta and the wall time of its protocol (its phases before the hold).
-  {
-    std::ifstream in(std::string(WETBASE_SOURCE_DIR) +
-                     "/bench/results/report/report-lwd-dry-s1.json");
+  // The report presets: seed 1's Delta or DPI and the wall time of its protocol (its phases
+  // before any hold).
+  for (const TestKind kind : {TestKind::kLwd, TestKind::kDcp}) {
+    const bool lwd = kind == TestKind::kLwd;
+    INFO((lwd ? "report lwd" : "report dcp"));
+    std::ifstream in(std::string(WETBASE_SOURCE_DIR) + "/bench/results/report/report-" +
+                     (lwd ? "lwd" : "dcp") + "-dry-s1.json");
     REQUIRE(in.good());
     const json r = json::parse(in);
+    CHECK(r.at("preset") == "report");
     double protocol_wall_s = 0.0;
     for (const json& p : r.at("phases")) {
       if (!wetbase::sim::is_hold_phase(p.at("name").get<std::string>()))
         protocol_wall_s += p.at("wall_s").get<double>();
     }
-    const auto f = wetbase::sim::preset_figures(TestKind::kLwd, "report");
+    const auto f = wetbase::sim::preset_figures(kind, "report");
     REQUIRE(f.has_value());
     CHECK(f->seeds == 1);
-    CHECK(f->mean == Approx(r.at("deflection_um").get<double>()).margin(0.05));
+    CHECK(f->mean == Approx(r.at(lwd ? "deflection_um" : "dpi_mm_per_blow").get<double>())
+                         .margin(lwd ? 0.05 : 0.005));
     CHECK(f->wall_s_min == Approx(protocol_wall_s).margin(0.05));
     CHECK(std::isnan(f->seed_sd_percent));  // one seed
+    CHECK_FALSE(f->source.empty());
   }
-  // The report presets say what is not measured yet; other names have no figures.
-  const auto report = wetbase::sim::preset_figures(TestKind::kDcp, "report");
-  REQUIRE(report.has_value());
-  CHECK(std::isnan(report->seed_sd_percent));
-  CHECK_FALSE(report->source.empty());
   CHECK_FALSE(wetbase::sim::preset_figures(TestKind::kLwd, "custom").has_value());
 }
 
