@@ -477,9 +477,16 @@ std::optional<PresetFigures> preset_figures(TestKind kind, const std::string& pr
     f.seed_sd_percent = lwd ? 1.6 : 25.5;
     f.wall_s_min = lwd ? 221.7 : 111.2;
     f.wall_s_max = lwd ? 280.8 : 158.3;
-    f.source = std::string("bench/results/preset-spread/standard-") + (lwd ? "lwd" : "dcp") +
-               ".jsonl (bench/preset-spread.sh, 2026-12-14); step and settle errors not "
-               "measured at this size";
+    // Step and settle errors: the ladders at this size, 2 seeds per setting.
+    f.step_error_percent = lwd ? 0.4 : 12.5;
+    f.step_error_standard_errors = lwd ? 0.1 : 0.8;
+    f.settle_error_percent = lwd ? 1.8 : 14.0;
+    f.settle_error_standard_errors = lwd ? 1.1 : 0.9;
+    const std::string test = lwd ? "lwd" : "dcp";
+    f.source = "bench/results/preset-spread/standard-" + test +
+               ".jsonl (seed spread, wall; bench/preset-spread.sh), "
+               "bench/results/accuracy-standard/accuracy-" +
+               test + "-step.json and -settle.json (step, settle; 2 seeds per setting); 2026-12-14";
     return f;
   }
   if (preset == "report" && lwd) {

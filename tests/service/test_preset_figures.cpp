@@ -17,8 +17,8 @@ using wetbase::sim::TestKind;
 
 namespace {
 
-json study_output(const std::string& name) {
-  std::ifstream in(std::string(WETBASE_SOURCE_DIR) + "/bench/results/accuracy-quick/" + name);
+json study_output(const std::string& name, const std::string& dir = "accuracy-quick") {
+  std::ifstream in(std::string(WETBASE_SOURCE_DIR) + "/bench/results/" + dir + "/" + name);
   REQUIRE(in.good());
   return json::parse(in);
 }
@@ -32,7 +32,7 @@ const json& setting(const json& study, const std::string& name) {
   return study;
 }
 
-// Standard error of the difference of two 3-seed means (docs/accuracy.md).
+// Standard error of the difference of two n-seed means (docs/accuracy.md).
 double standard_errors(const json& a, const json& reference, const std::string& headline) {
   const double sa = a.at(headline + "_sd").get<double>();
   const double sb = reference.at(headline + "_sd").get<double>();
@@ -40,6 +40,18 @@ double standard_errors(const json& a, const json& reference, const std::string& 
   REQUIRE(reference.at("replicates").get<int>() == n);
   return std::abs(a.at(headline).get<double>() - reference.at(headline).get<double>()) /
          std::sqrt((sa * sa + sb * sb) / n);
+}
+
+// A knob's error: the preset's setting against the study's reference, in % and in standard
+// errors of the difference, as the code holds them (rounded to 0.1).
+void check_error(const json& study, const std::string& preset_setting, const std::string& headline,
+                 double percent, double standard_errors_of_it) {
+  INFO(preset_setting);
+  const json& at_preset = setting(study, preset_setting);
+  const json& reference = setting(study, study.at("reference").get<std::string>());
+  CHECK(percent == Approx(100 * at_preset.at("errors").at(headline).get<double>()).margin(0.05));
+  CHECK(standard_errors_of_it ==
+        Approx(standard_errors(at_preset, reference, headline)).margin(0.05));
 }
 
 }  // namespace
@@ -69,21 +81,10 @@ TEST_CASE("Preset figures are those of the committed accuracy studies", "[preset
     CHECK(f.wall_s_min == Approx(wall_min).margin(0.05));
     CHECK(f.wall_s_max == Approx(wall_max).margin(0.05));
 
-    // A knob's error: the preset's setting against the study's reference, in % and in
-    // standard errors of the difference.
-    const auto check_error = [&](const json& study, const std::string& preset_setting,
-                                 double percent, double standard_errors_of_it) {
-      INFO(preset_setting);
-      const json& at_preset = setting(study, preset_setting);
-      const json& reference = setting(study, study.at("reference").get<std::string>());
-      CHECK(percent ==
-            Approx(100 * at_preset.at("errors").at(headline).get<double>()).margin(0.05));
-      CHECK(standard_errors_of_it ==
-            Approx(standard_errors(at_preset, reference, headline)).margin(0.05));
-    };
-    check_error(settle, "settle tol x1.00", f.settle_error_percent, f.settle_error_standard_errors);
-    check_error(study_output("accuracy-" + test + "-step.json"), "dt x1.00", f.step_error_percent,
-                f.step_error_standard_errors);
+    check_error(settle, "settle tol x1.00", headline, f.settle_error_percent,
+                f.settle_error_standard_errors);
+    check_error(study_output("accuracy-" + test + "-step.json"), "dt x1.00", headline,
+                f.step_error_percent, f.step_error_standard_errors);
   }
   // The standard presets' spread: bench/preset-spread.sh's result lines.
   for (const TestKind kind : {TestKind::kLwd, TestKind::kDcp}) {
@@ -117,7 +118,13 @@ TEST_CASE("Preset figures are those of the committed accuracy studies", "[preset
     CHECK(f->seed_sd_percent == Approx(100 * sd / mean).margin(0.05));
     CHECK(f->wall_s_min == Approx(*std::min_element(wall.begin(), wall.end())).margin(0.05));
     CHECK(f->wall_s_max == Approx(*std::max_element(wall.begin(), wall.end())).margin(0.05));
-    CHECK(std::isnan(f->step_error_percent));  // not measured at this size
+    // The step and settle ladders at this size (2 seeds per setting).
+    const std::string test = lwd ? "lwd" : "dcp";
+    check_error(study_output("accuracy-" + test + "-step.json", "accuracy-standard"), "dt x1.00",
+                f->quantity, f->step_error_percent, f->step_error_standard_errors);
+    check_error(study_output("accuracy-" + test + "-settle.json", "accuracy-standard"),
+                "settle tol x1.00", f->quantity, f->settle_error_percent,
+                f->settle_error_standard_errors);
   }
   // The report presets: seed 1's Delta or DPI and the wall time of its protocol (its phases
   // before any hold).
