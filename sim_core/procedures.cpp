@@ -489,24 +489,15 @@ std::optional<PresetFigures> preset_figures(TestKind kind, const std::string& pr
                test + "-step.json and -settle.json (step, settle; 2 seeds per setting); 2026-12-14";
     return f;
   }
-  if (preset == "report" && lwd) {
-    // One seed: its value and wall time, no spread yet (seeds 2 and 3 are to run).
-    f.seeds = 1;
-    f.mean = 403.1;
-    f.wall_s_min = f.wall_s_max = 11799.2;
-    f.source =
-        "bench/results/report/report-lwd-dry-s1.json (seed 1, 2026-12-14, 1-2 threads on "
-        "a shared machine; the protocol's phases); seed spread and errors not measured";
-    return f;
-  }
   if (preset == "report") {
-    // One seed, as for the LWD.
+    // One seed each: its value and wall time, no spread yet (seeds 2 and 3 are to run).
     f.seeds = 1;
-    f.mean = 7.07;
-    f.wall_s_min = f.wall_s_max = 9516.8;
-    f.source =
-        "bench/results/report/report-dcp-dry-s1.json (seed 1, 2026-12-14, 1 thread beside "
-        "another run; the phases' wall times); seed spread and errors not measured";
+    f.mean = lwd ? 403.1 : 7.07;
+    f.wall_s_min = f.wall_s_max = lwd ? 11799.2 : 9516.8;
+    f.source = std::string("bench/results/report/report-") + (lwd ? "lwd" : "dcp") +
+               "-dry-s1.json (seed 1, 2026-12-14, " +
+               (lwd ? "1-2 threads on a shared machine" : "1 thread beside another run") +
+               "; the protocol's phases); seed spread and errors not measured";
     return f;
   }
   return std::nullopt;
