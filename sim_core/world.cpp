@@ -265,11 +265,7 @@ World::World(const SceneDef& scene) {
   }
   m.skin_m = scene.skin_fraction_of_min_radius * m.min_radius_m;
   m.active_skin_m = std::min(m.skin_m, kActiveSkinFractionOfMinRadius * m.min_radius_m);
-  m.scene.moisture = resolve_moisture(scene.moisture, m.radius_m);
-  m.moisture_range_m = std::visit([&](const auto& law) { return law.max_range_m(m.max_radius_m); },
-                                  m.scene.moisture);
-  m.moisture_speed_bound_m_per_s =
-      moisture_speed_bound(m.scene.moisture, m.min_radius_m, smallest_mass(m));
+  adopt_moisture(scene.moisture);
 
   State& s = state_;
   s.position_m.resize(n);
@@ -315,12 +311,17 @@ void World::set_moisture(const MoistureLaw& law) {
                      "the liquid-bridge table does not cover the scene's smallest radius");
 #endif
   validate_moisture(probe);
-  model_.scene.moisture = resolve_moisture(law, model_.radius_m);
-  model_.moisture_range_m = std::visit(
-      [&](const auto& l) { return l.max_range_m(model_.max_radius_m); }, model_.scene.moisture);
-  model_.moisture_speed_bound_m_per_s =
-      moisture_speed_bound(model_.scene.moisture, model_.min_radius_m, smallest_mass(model_));
+  adopt_moisture(law);
   rebuild_pending_ = true;
+}
+
+void World::adopt_moisture(const MoistureLaw& law) {
+  Model& m = model_;
+  m.scene.moisture = resolve_moisture(law, m.radius_m);
+  m.moisture_range_m =
+      std::visit([&](const auto& l) { return l.max_range_m(m.max_radius_m); }, m.scene.moisture);
+  m.moisture_speed_bound_m_per_s =
+      moisture_speed_bound(m.scene.moisture, m.min_radius_m, smallest_mass(m));
 }
 
 void World::rebuild_neighbors() {

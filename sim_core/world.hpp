@@ -189,6 +189,9 @@ class World {
   // Derives from a new neighbour list what the pair pass needs: the per-pair coefficients and
   // the split of the work among threads.
   void prepare_pair_pass();
+  // Makes `law` the scene's, with what it leaves to the particles filled in, and derives its
+  // range and speed bound (constructor and set_moisture).
+  void adopt_moisture(const MoistureLaw& law);
 
   Model model_;
   State state_;

@@ -17,6 +17,7 @@ using wetbase::sim::TestKind;
 
 namespace {
 
+// A committed JSON file under bench/results/DIR (a study output or a run's result).
 json study_output(const std::string& name, const std::string& dir = "accuracy-quick") {
   std::ifstream in(std::string(WETBASE_SOURCE_DIR) + "/bench/results/" + dir + "/" + name);
   REQUIRE(in.good());
@@ -131,10 +132,8 @@ TEST_CASE("Preset figures are those of the committed accuracy studies", "[preset
   for (const TestKind kind : {TestKind::kLwd, TestKind::kDcp}) {
     const bool lwd = kind == TestKind::kLwd;
     INFO((lwd ? "report lwd" : "report dcp"));
-    std::ifstream in(std::string(WETBASE_SOURCE_DIR) + "/bench/results/report/report-" +
-                     (lwd ? "lwd" : "dcp") + "-dry-s1.json");
-    REQUIRE(in.good());
-    const json r = json::parse(in);
+    const json r =
+        study_output(std::string("report-") + (lwd ? "lwd" : "dcp") + "-dry-s1.json", "report");
     CHECK(r.at("preset") == "report");
     double protocol_wall_s = 0.0;
     for (const json& p : r.at("phases")) {
