@@ -75,11 +75,20 @@ struct LiquidBridgeMoisture {
   std::shared_ptr<const LiquidBridgeTable> table;
 
   double force_N(double overlap_m, double radius_a_m, double radius_b_m) const {
-    const double s = overlap_m >= 0.0 ? 0.0 : -0.5 * overlap_m;
+    if (overlap_m >= 0.0)
+      return contact_force_N(radius_a_m, radius_b_m);
+    const double s = -0.5 * overlap_m;
     if (s > table->rupture_half_separation_m())
       return 0.0;
     return surface_tension_N_per_m *
            table->force_per_tension_m(s, derjaguin_radius_m(radius_a_m, radius_b_m));
+  }
+  // The force of a touching or overlapping pair (s = 0) depends on the radii alone, so World
+  // evaluates it once per list build for each pair (NeighborList::moisture_contact_force_N)
+  // instead of interpolating the table at every step.
+  double contact_force_N(double radius_a_m, double radius_b_m) const {
+    return surface_tension_N_per_m *
+           table->force_per_tension_m(0.0, derjaguin_radius_m(radius_a_m, radius_b_m));
   }
   double max_range_m(double) const { return 2.0 * table->rupture_half_separation_m(); }
 };

@@ -25,6 +25,9 @@ struct NeighborList {
   // depend only on the pair's radii, masses and materials): the step then spends no square
   // root or division on them.
   std::vector<PairCoefficients> coefficients;
+  // The moisture law's force on each pair while it touches, where that costs a table lookup
+  // (liquid bridges; see moisture.hpp): also once per build, by the World. Empty otherwise.
+  std::vector<double> moisture_contact_force_N;
   // For particle p: pair entries incidence[incidence_offset[p] .. incidence_offset[p + 1]),
   // each a pair index with kSecondFlag set when p is the pair's second particle.
   static constexpr std::uint32_t kSecondFlag = 0x80000000u;

@@ -55,6 +55,13 @@ void validate_moisture(const SceneDef& s) {
   (void)s;
 }
 
+// Laws whose force on a touching pair is a per-pair constant worth caching at each list build
+// (NeighborList::moisture_contact_force_N).
+template <class Law>
+concept CachesContactForce = requires(const Law& law) {
+  law.contact_force_N(1.0, 1.0);
+};
+
 // Are the centres of listed pair k closer than r_i + r_j + gap_m (the active-pair filter's
 // test, and its estimate of the force pass's work)?
 bool pair_within(const NeighborList& nl, const std::vector<Vec3>& x,
@@ -348,6 +355,19 @@ void World::prepare_pair_pass() {
         pair_coefficients(m.pair(m.material[i], m.material[j]), m.radius_m[i], m.mass_kg[i],
                           m.radius_m[j], m.mass_kg[j], m.scene.damping_alpha);
   }
+  std::visit(
+      [&](const auto& law) {
+        if constexpr (CachesContactForce<std::decay_t<decltype(law)>>) {
+          nl.moisture_contact_force_N.resize(pairs);
+          for (std::size_t k = 0; k < pairs; ++k) {
+            nl.moisture_contact_force_N[k] =
+                law.contact_force_N(m.radius_m[nl.first[k]], m.radius_m[nl.second[k]]);
+          }
+        } else {
+          nl.moisture_contact_force_N.clear();
+        }
+      },
+      m.scene.moisture);
 
   // Blocks of consecutive particles with about equal work: per particle one unit (walls and
   // integration) plus its pairs, a cross pair counted for the block that evaluates it (the
@@ -485,11 +505,31 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     std::size_t lanes = 0;
     const auto flush = [&] {
       contact_geometry_batch(batch, lanes);
-      for (std::size_t l = 0; l < lanes; ++l) {
-        batch.moisture_force_N[l] =
-            Moisture::kActive
-                ? law.force_N(batch.overlap_m[l], batch.radius_first_m[l], batch.radius_second_m[l])
-                : 0.0;
+      if constexpr (CachesContactForce<Moisture>) {
+        // Touching lanes take their pair's cached force (the value force_N would return); the
+        // others are listed without a branch, since touching or not is unpredictable, and
+        // evaluated after.
+        const double* contact_force = nl.moisture_contact_force_N.data();
+        static_assert(ContactBatch::kCapacity <= 256, "lane numbers are stored in a byte");
+        std::uint8_t gap_lane[ContactBatch::kCapacity];
+        std::size_t gaps = 0;
+        for (std::size_t l = 0; l < lanes; ++l) {
+          batch.moisture_force_N[l] = contact_force[batch.pair[l]];
+          gap_lane[gaps] = static_cast<std::uint8_t>(l);
+          gaps += batch.overlap_m[l] >= 0.0 ? 0 : 1;
+        }
+        for (std::size_t g = 0; g < gaps; ++g) {
+          const std::size_t l = gap_lane[g];
+          batch.moisture_force_N[l] =
+              law.force_N(batch.overlap_m[l], batch.radius_first_m[l], batch.radius_second_m[l]);
+        }
+      } else {
+        for (std::size_t l = 0; l < lanes; ++l) {
+          batch.moisture_force_N[l] = Moisture::kActive
+                                          ? law.force_N(batch.overlap_m[l], batch.radius_first_m[l],
+                                                        batch.radius_second_m[l])
+                                          : 0.0;
+        }
       }
       hertz_mindlin_batch(batch, lanes, mu, dt, rotate_history);
       for (std::size_t l = 0; l < lanes; ++l) {

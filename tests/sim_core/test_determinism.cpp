@@ -1,10 +1,13 @@
 // Same scene + seed + thread count => same state; checkpoints restore bit-exactly; results do
 // not depend on the thread count at all (forces are summed in a fixed order).
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
+#include "sim_core/liquid_bridge.hpp"
+#include "sim_core/moisture.hpp"
 #include "sim_core/named_scenes.hpp"
 #include "tests/sim_core/fixtures.hpp"
 
@@ -15,11 +18,21 @@ namespace {
 // 400 spheres stirred in a 75 mm cylinder (random velocities up to 1 m/s, so they collide at
 // once) under a 2 kg disc pressing down on them, optionally wet: exercises pairs, walls, a
 // body and moisture within a few thousand steps.
-SceneDef busy_scene(bool wet, int threads) {
+enum class Wetting { kDry, kSuction, kLiquidBridge };
+
+SceneDef busy_scene(Wetting wetting, int threads) {
   SceneDef s = loose_cylinder_scene(mono10_mixture(), 400, 0.075, 11, 0.4);
   s.threads = threads;
-  if (wet)
+  if (wetting == Wetting::kSuction)
     s.moisture = SuctionMoisture{20e3};
+  if (wetting == Wetting::kLiquidBridge) {
+    double min_radius = 1.0, max_radius = 0.0;
+    for (const ParticleDef& p : s.particles) {
+      min_radius = std::min(min_radius, p.radius_m);
+      max_radius = std::max(max_radius, p.radius_m);
+    }
+    s.moisture = liquid_bridge_law(7.56, 2e-8, 0.0, min_radius, max_radius);
+  }
   std::mt19937_64 rng(3);
   double top = 0.0;
   for (ParticleDef& p : s.particles) {
@@ -44,9 +57,9 @@ std::string temp_path(const std::string& name) {
 }  // namespace
 
 TEST_CASE("identical runs give identical state hashes, on 1 and 2 threads", "[determinism]") {
-  for (bool wet : {false, true}) {
-    INFO((wet ? "wet" : "dry"));
-    World a(busy_scene(wet, 1)), b(busy_scene(wet, 1)), c(busy_scene(wet, 2));
+  for (Wetting wetting : {Wetting::kDry, Wetting::kSuction, Wetting::kLiquidBridge}) {
+    INFO("wetting " << static_cast<int>(wetting));
+    World a(busy_scene(wetting, 1)), b(busy_scene(wetting, 1)), c(busy_scene(wetting, 2));
     double max_lid_force = 0.0;
     for (int k = 0; k < 3000; ++k) {
       a.step();
@@ -63,15 +76,16 @@ TEST_CASE("identical runs give identical state hashes, on 1 and 2 threads", "[de
 }
 
 TEST_CASE("a restored checkpoint continues bit-identically", "[determinism][checkpoint]") {
-  for (bool wet : {false, true}) {
-    INFO((wet ? "wet" : "dry"));
-    const std::string path = temp_path(wet ? "wet.ckpt" : "dry.ckpt");
-    World original(busy_scene(wet, 2));
+  for (Wetting wetting : {Wetting::kDry, Wetting::kSuction, Wetting::kLiquidBridge}) {
+    INFO("wetting " << static_cast<int>(wetting));
+    const std::string path =
+        temp_path("wetting-" + std::to_string(static_cast<int>(wetting)) + ".ckpt");
+    World original(busy_scene(wetting, 2));
     original.run_steps(1500);
     original.save_checkpoint(path);
     original.run_steps(1500);
 
-    World restored(busy_scene(wet, 1));  // another thread count, a fresh world
+    World restored(busy_scene(wetting, 1));  // another thread count, a fresh world
     restored.load_checkpoint(path);
     CHECK(restored.state().step == 1500);
     restored.run_steps(1500);
@@ -82,7 +96,7 @@ TEST_CASE("a restored checkpoint continues bit-identically", "[determinism][chec
 
 TEST_CASE("damaged or mismatched checkpoints are refused with a reason", "[checkpoint]") {
   const std::string path = temp_path("bad.ckpt");
-  World w(busy_scene(false, 1));
+  World w(busy_scene(Wetting::kDry, 1));
   w.run_steps(10);
   w.save_checkpoint(path);
   {
@@ -90,13 +104,13 @@ TEST_CASE("damaged or mismatched checkpoints are refused with a reason", "[check
     f.seekp(200);
     f.put('\x5a');
   }
-  World target(busy_scene(false, 1));
+  World target(busy_scene(Wetting::kDry, 1));
   const std::uint64_t before = target.state_hash();
   CHECK_THROWS_WITH(target.load_checkpoint(path), Catch::Contains("checksum"));
   CHECK(target.state_hash() == before);  // a refused checkpoint leaves the world untouched
 
   w.save_checkpoint(path);
-  SceneDef other = busy_scene(false, 1);
+  SceneDef other = busy_scene(Wetting::kDry, 1);
   other.particles.pop_back();
   World smaller(other);
   CHECK_THROWS_WITH(smaller.load_checkpoint(path), Catch::Contains("particles"));

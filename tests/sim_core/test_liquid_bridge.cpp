@@ -221,3 +221,41 @@ TEST_CASE("Liquid bridges in the engine pull two spheres with the tabulated forc
   w.refresh_forces();  // rebuilds the neighbour list for the moved sphere
   CHECK(w.state().force_N[0].x == 0.0);
 }
+
+TEST_CASE(
+    "Liquid bridges: a touching pair takes the force of s = 0, cached per pair and renewed "
+    "with the law",
+    "[moisture][bridge]") {
+  // The contact force depends on the radii alone; World evaluates it at each list build
+  // instead of at each step (NeighborList::moisture_contact_force_N).
+  const LiquidBridgeMoisture small = liquid_bridge_law(7.56, 2e-8, 0.0, 0.004, 0.012);
+  const LiquidBridgeMoisture large = liquid_bridge_law(7.56, 8e-8, 0.0, 0.004, 0.012);
+  for (const double ra : {0.004, 0.0071, 0.012}) {
+    for (const double rb : {0.004, 0.0093}) {
+      const double at_contact = small.force_N(0.0, ra, rb);
+      CHECK(small.contact_force_N(ra, rb) == at_contact);  // the same expression, bit for bit
+      CHECK(small.force_N(1e-5, ra, rb) == at_contact);    // overlapping: still s = 0
+      CHECK(at_contact > small.force_N(-1e-5, ra, rb));    // the force falls with the gap
+    }
+  }
+
+  // Two 10 mm spheres overlapping by 0.1 mm, gravity off: the bridge adds its contact force to
+  // the Hertz repulsion, and a new law replaces the cached value. The Hertz part is about
+  // 1 kN, so the difference is good to about 1e-13 N; the margin is 1e-9 N.
+  SceneDef s = free_space_scene();
+  s.particles = {sphere({0.0, 0.0, 0.0}, 0.010), sphere({0.0199, 0.0, 0.0}, 0.010)};
+  World w(s);
+  w.refresh_forces();
+  const double dry_x = w.state().force_N[0].x;
+  REQUIRE(dry_x < -100.0);  // repelled (sphere 1 lies along +x)
+  for (const LiquidBridgeMoisture* law : {&small, &large, &small}) {
+    w.set_moisture(*law);
+    w.refresh_forces();
+    CHECK(w.state().force_N[0].x - dry_x ==
+          Approx(law->contact_force_N(0.010, 0.010)).margin(1e-9));
+  }
+  // The two laws' contact forces differ by far more than the margin, so a stale cached value
+  // would fail above (at contact the force falls with the bridge volume from the pendular-ring
+  // limit 2 pi gamma R: 0.398 N for 2e-8 m^3, 0.367 N for 8e-8 m^3).
+  CHECK(small.contact_force_N(0.010, 0.010) - large.contact_force_N(0.010, 0.010) > 0.01);
+}
