@@ -457,25 +457,48 @@ void World::prepare_pair_pass() {
   p.position_at_filter_m.resize(n);
   p.filter_pending = true;
 
+  // Particles within a skin of the floor or the cylinder. The others cannot reach either before
+  // the next build (it comes before any particle has moved half a skin), so the force pass
+  // visits only these for the container; the others' container histories are cleared here, as
+  // that pass would clear them for a particle out of contact.
+  // (From where the list was built: every position before the next build lies within half a
+  // skin of it, so a particle judged far stays more than half a skin from both.)
+  const ContainerDef& box = m.scene.container;
+  const auto& x = nl.position_at_build_m.size() == n ? nl.position_at_build_m : state_.position_m;
+  std::vector<int> walls_near(n, 0);
+  p.near_container.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = m.radius_m[i] + m.skin_m;
+    const double dx = x[i].x - box.center_x_m, dy = x[i].y - box.center_y_m;
+    const bool near_floor = box.has_floor && x[i].z - box.floor_z_m < r;
+    const bool near_cylinder =
+        box.has_cylinder &&
+        !(box.cylinder_radius_m - r > 0.0 &&
+          dx * dx + dy * dy < (box.cylinder_radius_m - r) * (box.cylinder_radius_m - r));
+    walls_near[i] = (near_floor ? 1 : 0) + (near_cylinder ? 1 : 0);
+    if (walls_near[i] > 0) {
+      p.near_container.push_back(static_cast<std::uint32_t>(i));
+    } else {
+      state_.floor_tangential_overlap_m[i] = Vec3{};
+      state_.cylinder_tangential_overlap_m[i] = Vec3{};
+    }
+  }
+
   // The second phase (cross-pair slots, walls, bodies) touches only each particle's own sums,
   // so it has its own split, balanced by its own work: about 15 instructions per particle, 20
   // per cross pair and 100 per wall contact (a particle within a skin of a wall counts as one).
   p.phase_two_begin = p.block_begin;
   if (blocks > 1) {
-    const ContainerDef& box = m.scene.container;
-    const auto& x = state_.position_m;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double r = m.radius_m[i] + m.skin_m;
-      const double dx = x[i].x - box.center_x_m, dy = x[i].y - box.center_y_m;
-      const bool near_floor = box.has_floor && x[i].z - box.floor_z_m < r;
-      const bool near_cylinder =
-          box.has_cylinder &&
-          dx * dx + dy * dy > (box.cylinder_radius_m - r) * (box.cylinder_radius_m - r);
-      cost[i] = 1.0 + 1.3 * (p.first_offset[i + 1] - p.cross_begin[i]) +
-                6.7 * ((near_floor ? 1 : 0) + (near_cylinder ? 1 : 0));
-    }
+    for (std::size_t i = 0; i < n; ++i)
+      cost[i] = 1.0 + 1.3 * (p.first_offset[i + 1] - p.cross_begin[i]) + 6.7 * walls_near[i];
     split();
     std::swap(p.phase_two_begin, p.block_begin);
+  }
+  p.near_container_begin.resize(blocks + 1);
+  for (std::size_t b = 0; b <= blocks; ++b) {
+    p.near_container_begin[b] = static_cast<std::uint32_t>(
+        std::lower_bound(p.near_container.begin(), p.near_container.end(), p.phase_two_begin[b]) -
+        p.near_container.begin());
   }
 }
 
@@ -574,13 +597,11 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   const std::size_t body_count = m.scene.bodies.size();
   const Vec3 g = m.scene.gravity_m_per_s2;
 
-  // Container and body contacts of particle i, added to (force, torque) after its pairs; their
-  // history slots belong to the particle.
-  // Container and body contacts of particles [begin, end), added after their pairs (floor,
-  // cylinder, then bodies, for each particle), in batches of the same kernel; the history
-  // slots belong to the particle.
-  const auto add_surface_contacts = [&](std::uint32_t begin, std::uint32_t end,
-                                        ContactBatch& batch) {
+  // Container and body contacts of the second phase's block b, added after the particles'
+  // pairs (floor, cylinder, then bodies, for each particle), in batches of the same kernel; the
+  // history slots belong to the particle. The container's are those of the particles near it
+  // (PairPartition::near_container); every particle is tested against the bodies.
+  const auto add_surface_contacts = [&](std::size_t block, ContactBatch& batch) {
     Vec3* history_of[ContactBatch::kCapacity];
     std::size_t body_of[ContactBatch::kCapacity];
     constexpr std::size_t kContainer = ~std::size_t{0};
@@ -629,7 +650,10 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       if (++lanes == ContactBatch::kCapacity)
         flush();
     };
-    for (std::uint32_t i = begin; i < end; ++i) {
+    const PairPartition& part = partition_;
+    for (std::uint32_t near = part.near_container_begin[block];
+         near < part.near_container_begin[block + 1]; ++near) {
+      const std::uint32_t i = part.near_container[near];
       const double r = m.radius_m[i];
       if (box.has_floor) {
         const SurfaceContact sc = floor_contact(box, x[i], r);
@@ -641,8 +665,8 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
         }
       }
       if (box.has_cylinder) {
-        // Most particles are far from the wall: a test without the square root first, with a
-        // margin so that it never disagrees with cylinder_contact's own overlap test.
+        // Particles near the wall are mostly clear of it: a test without the square root first,
+        // with a margin so that it never disagrees with cylinder_contact's own overlap test.
         const double dx = x[i].x - box.center_x_m, dy = x[i].y - box.center_y_m;
         const double clear = box.cylinder_radius_m - r;
         if (clear > 0.0 && dx * dx + dy * dy < (1.0 - 1e-9) * clear * clear) {
@@ -652,6 +676,10 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
                   s.cylinder_tangential_overlap_m[i], kContainer);
         }
       }
+    }
+    const std::uint32_t end = body_count > 0 ? part.phase_two_begin[block + 1] : 0;
+    for (std::uint32_t i = part.phase_two_begin[block]; i < end; ++i) {
+      const double r = m.radius_m[i];
       for (std::size_t b = 0; b < body_count; ++b) {
         const BodyDef& def = m.scene.bodies[b];
         const BodyState& bs = s.bodies[b];
@@ -758,7 +786,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
         }
       }
     }
-    add_surface_contacts(part.phase_two_begin[b], part.phase_two_begin[b + 1], batches_[b]);
+    add_surface_contacts(b, batches_[b]);
     if (second_half_kick) {
       const double half = 0.5 * dt;
       for (std::uint32_t i = part.phase_two_begin[b]; i < part.phase_two_begin[b + 1]; ++i) {

@@ -203,7 +203,11 @@ class World {
   // particle thus still sums its pairs in ascending pair order.
   struct PairPartition {
     std::vector<std::uint32_t> block_begin;
-    std::vector<std::uint32_t> phase_two_begin;   // the second phase's own split (see .cpp)
+    std::vector<std::uint32_t> phase_two_begin;  // the second phase's own split (see .cpp)
+    // Particles within a skin of the floor or the cylinder when the list was built, ascending;
+    // those of the second phase's block b are [near_container_begin[b], [b + 1]).
+    std::vector<std::uint32_t> near_container;
+    std::vector<std::uint32_t> near_container_begin;
     std::vector<std::uint32_t> first_offset;      // pairs of first particle i: [i], [i + 1])
     std::vector<std::uint32_t> cross_begin;       // first cross pair of particle i (as first)
     std::vector<std::uint32_t> cross_slot_begin;  // its slot in the cross arrays below

@@ -1,6 +1,8 @@
 // Two-body and one-body closed forms: Hertz contact duration, energy, restitution, static
 // overlap, sliding-to-rolling.
+#include <algorithm>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdio>
 
 #include "sim_core/time_step.hpp"
@@ -167,4 +169,40 @@ TEST_CASE("free fall conserves kinetic plus gravitational energy", "[collision]"
   CHECK(std::abs(e1 - e0) <= 1e-10 * std::abs(e0));
   CHECK(w.state().position_m[0].z ==
         Approx(1.0 - 0.5 * 9.81 * w.time_s() * w.time_s()).epsilon(1e-12));
+}
+
+TEST_CASE("a sphere thrown from far off meets the cylinder and the floor, elastically",
+          "[collision][walls]") {
+  // The force pass tests only the particles that were within a skin of the floor or the
+  // cylinder when the list was built; this sphere starts 25 mm (12 skins) from both, so it is
+  // judged far at the first build and must be taken up at a later one before it arrives. With
+  // alpha = 0 and no friction every bounce is elastic: the speed returns to 1.414 m/s after each
+  // (Hertz conserves energy; the Verlet error over a 7 us contact at 1 us is below 1e-4, the
+  // bound is 1e-3). A missed wall would let the sphere leave the container.
+  const double r = 0.005, cylinder = 0.050;
+  SceneDef s;
+  s.container.cylinder_radius_m = cylinder;
+  s.gravity_m_per_s2 = {0.0, 0.0, 0.0};
+  s.damping_alpha = 0.0;
+  s.wall_friction = 0.0;
+  s.particles = {sphere({0.020, 0.0, 0.030}, r, {1.0, 0.0, -1.0})};
+  World w(s);
+  int x_reversals = 0, z_reversals = 0;
+  double deepest_m = 0.0;
+  Vec3 previous = w.state().velocity_m_per_s[0];
+  while (w.time_s() < 0.2) {
+    w.step();
+    const Vec3 x = w.state().position_m[0], v = w.state().velocity_m_per_s[0];
+    x_reversals += (v.x > 0.0) != (previous.x > 0.0) ? 1 : 0;
+    z_reversals += (v.z > 0.0) != (previous.z > 0.0) ? 1 : 0;
+    deepest_m = std::max({deepest_m, r - x.z, std::hypot(x.x, x.y) + r - cylinder});
+    previous = v;
+  }
+  INFO("x reversals " << x_reversals << ", z reversals " << z_reversals << ", deepest overlap "
+                      << deepest_m << " m, builds " << w.state().neighbors.build_count);
+  CHECK(x_reversals >= 2);  // 0.2 s at 1 m/s across a 90 mm span: at least two wall bounces
+  CHECK(z_reversals == 1);  // and one off the floor (no gravity: then it rises for good)
+  CHECK(deepest_m > 0.0);   // it did touch
+  CHECK(deepest_m < 1e-4);  // Hertz overlap at 1 m/s, about 30 um; a missed wall gives cm
+  CHECK(std::abs(norm(w.state().velocity_m_per_s[0]) - std::sqrt(2.0)) < 1e-3 * std::sqrt(2.0));
 }
