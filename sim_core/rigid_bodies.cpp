@@ -107,14 +107,20 @@ struct AxialFrame {
   double rho, ex, ey;
 };
 
+// Beyond the bounding cylinder's radius `reach` from the body's axis?
+bool off_axis(const BodyDef& b, const Vec3& p, double reach) {
+  const double dx = p.x - b.center_x_m, dy = p.y - b.center_y_m;
+  return dx * dx + dy * dy > reach * reach;
+}
+
 std::optional<AxialFrame> axial_frame(const BodyDef& b, const Vec3& p, double z_lo, double z_hi,
                                       double reach) {
   if (p.z < z_lo || p.z > z_hi)
     return std::nullopt;
+  if (off_axis(b, p, reach))
+    return std::nullopt;
   const double dx = p.x - b.center_x_m, dy = p.y - b.center_y_m;
   const double rho_sq = dx * dx + dy * dy;
-  if (rho_sq > reach * reach)
-    return std::nullopt;
   const double rho = std::sqrt(rho_sq);
   if (rho == 0.0)
     return AxialFrame{0.0, 1.0, 0.0};
@@ -162,8 +168,12 @@ SurfaceContact disc_contact(const BodyDef& b, double bottom_z, const Vec3& cente
 SurfaceContact cone_rod_contact(const BodyDef& b, double tip_z, const Vec3& center, double radius_m,
                                 double range_m) {
   SurfaceContact s;
-  const ConeRodProfile p = cone_rod_profile(b);
   const double margin = radius_m + range_m;
+  // Below the tip or off the rod's axis first, as axial_frame would find: the profile costs
+  // three trigonometric calls, and most particles are one or the other.
+  if (below_body(tip_z, center, radius_m, range_m) || off_axis(b, center, b.rod_radius_m + margin))
+    return s;
+  const ConeRodProfile p = cone_rod_profile(b);
   const auto frame =
       axial_frame(b, center, tip_z - margin, tip_z + p.top_h + margin, b.rod_radius_m + margin);
   if (!frame)

@@ -683,6 +683,11 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       for (std::size_t b = 0; b < body_count; ++b) {
         const BodyDef& def = m.scene.bodies[b];
         const BodyState& bs = s.bodies[b];
+        if (below_body(bs.z_m, x[i], r, 0.0)) {  // most particles: no call, as if none touched
+          s.body_tangential_overlap_m[b][i] = Vec3{};
+          s.body_force_scratch_N[b][i] = 0.0;
+          continue;
+        }
         const SurfaceContact sc = body_contact(def, bs.z_m, x[i], r, 0.0);
         const PairCoefficients c =
             sc.overlap_m > 0.0
