@@ -55,6 +55,30 @@ void check_error(const json& study, const std::string& preset_setting, const std
         Approx(standard_errors(at_preset, reference, headline)).margin(0.05));
 }
 
+// A preset's seed spread from its runs' values and wall times, as preset_figures holds it:
+// the mean, the sample sd in % of it (NaN for one run), and the wall times' range; the code
+// rounds each to the digits shown, so they compare to half a unit of the last one.
+void check_spread(const PresetFigures& f, const std::vector<double>& value,
+                  const std::vector<double>& wall, double mean_margin) {
+  REQUIRE(!value.empty());
+  CHECK(f.seeds == static_cast<int>(value.size()));
+  double mean = 0;
+  for (double d : value)
+    mean += d / static_cast<double>(value.size());
+  CHECK(f.mean == Approx(mean).margin(mean_margin));
+  if (value.size() == 1) {
+    CHECK(std::isnan(f.seed_sd_percent));
+  } else {
+    double ss = 0;
+    for (double d : value)
+      ss += (d - mean) * (d - mean);
+    const double sd = std::sqrt(ss / static_cast<double>(value.size() - 1));  // sample sd
+    CHECK(f.seed_sd_percent == Approx(100 * sd / mean).margin(0.05));
+  }
+  CHECK(f.wall_s_min == Approx(*std::min_element(wall.begin(), wall.end())).margin(0.05));
+  CHECK(f.wall_s_max == Approx(*std::max_element(wall.begin(), wall.end())).margin(0.05));
+}
+
 }  // namespace
 
 TEST_CASE("Preset figures are those of the committed accuracy studies", "[presets]") {
@@ -104,21 +128,9 @@ TEST_CASE("Preset figures are those of the committed accuracy studies", "[preset
       wall.push_back(r.at("wall_s").get<double>());
     }
     REQUIRE(value.size() >= 2);
-    double mean = 0;
-    for (double d : value)
-      mean += d / static_cast<double>(value.size());
-    double ss = 0;
-    for (double d : value)
-      ss += (d - mean) * (d - mean);
-    const double sd = std::sqrt(ss / static_cast<double>(value.size() - 1));  // sample sd
     const auto f = wetbase::sim::preset_figures(kind, "standard");
     REQUIRE(f.has_value());
-    CHECK(f->seeds == static_cast<int>(value.size()));
-    // Rounded to the digits shown: half a unit of the last one.
-    CHECK(f->mean == Approx(mean).margin(lwd ? 0.05 : 0.005));
-    CHECK(f->seed_sd_percent == Approx(100 * sd / mean).margin(0.05));
-    CHECK(f->wall_s_min == Approx(*std::min_element(wall.begin(), wall.end())).margin(0.05));
-    CHECK(f->wall_s_max == Approx(*std::max_element(wall.begin(), wall.end())).margin(0.05));
+    check_spread(*f, value, wall, lwd ? 0.05 : 0.005);
     // The step and settle ladders at this size (2 seeds per setting).
     const std::string test = lwd ? "lwd" : "dcp";
     check_error(study_output("accuracy-" + test + "-step.json", "accuracy-standard"), "dt x1.00",
@@ -127,26 +139,29 @@ TEST_CASE("Preset figures are those of the committed accuracy studies", "[preset
                 "settle tol x1.00", f->quantity, f->settle_error_percent,
                 f->settle_error_standard_errors);
   }
-  // The report presets: seed 1's Delta or DPI and the wall time of its protocol (its phases
-  // before any hold).
+  // The report presets: seeds 1..N's Delta or DPI and the wall times of their protocols (the
+  // phases before any hold).
   for (const TestKind kind : {TestKind::kLwd, TestKind::kDcp}) {
     const bool lwd = kind == TestKind::kLwd;
     INFO((lwd ? "report lwd" : "report dcp"));
-    const json r =
-        study_output(std::string("report-") + (lwd ? "lwd" : "dcp") + "-dry-s1.json", "report");
-    CHECK(r.at("preset") == "report");
-    double protocol_wall_s = 0.0;
-    for (const json& p : r.at("phases")) {
-      if (!wetbase::sim::is_hold_phase(p.at("name").get<std::string>()))
-        protocol_wall_s += p.at("wall_s").get<double>();
-    }
     const auto f = wetbase::sim::preset_figures(kind, "report");
     REQUIRE(f.has_value());
-    CHECK(f->seeds == 1);
-    CHECK(f->mean == Approx(r.at(lwd ? "deflection_um" : "dpi_mm_per_blow").get<double>())
-                         .margin(lwd ? 0.05 : 0.005));
-    CHECK(f->wall_s_min == Approx(protocol_wall_s).margin(0.05));
-    CHECK(std::isnan(f->seed_sd_percent));  // one seed
+    std::vector<double> value, wall;
+    for (int seed = 1; seed <= f->seeds; ++seed) {
+      const json r = study_output(std::string("report-") + (lwd ? "lwd" : "dcp") + "-dry-s" +
+                                      std::to_string(seed) + ".json",
+                                  "report");
+      CHECK(r.at("preset") == "report");
+      CHECK(r.at("seed") == seed);
+      double protocol_wall_s = 0.0;
+      for (const json& p : r.at("phases")) {
+        if (!wetbase::sim::is_hold_phase(p.at("name").get<std::string>()))
+          protocol_wall_s += p.at("wall_s").get<double>();
+      }
+      value.push_back(r.at(lwd ? "deflection_um" : "dpi_mm_per_blow").get<double>());
+      wall.push_back(protocol_wall_s);
+    }
+    check_spread(*f, value, wall, lwd ? 0.05 : 0.005);
     CHECK_FALSE(f->source.empty());
   }
   CHECK_FALSE(wetbase::sim::preset_figures(TestKind::kLwd, "custom").has_value());
