@@ -138,7 +138,7 @@ LiquidBridgeTable::LiquidBridgeTable(double volume_m3, double contact_angle_rad,
     throw std::invalid_argument("liquid bridge table: radii must satisfy 0 < min <= max");
   rupture_half_separation_m_ = 0.5 * lian_rupture_gap_m(volume_m3, contact_angle_rad);
   radius_step_m_ = (max_radius_m - min_radius_m) / static_cast<double>(kRadiusNodes - 1);
-  values_.resize(kRadiusNodes * kSeparationNodes);
+  values_.resize(kRadiusNodes * kPaddedRow);
   for (std::size_t i = 0; i < kRadiusNodes; ++i) {
     const double R = min_radius_m + radius_step_m_ * static_cast<double>(i);
     for (std::size_t j = 0; j < kSeparationNodes; ++j) {
@@ -151,10 +151,15 @@ LiquidBridgeTable::LiquidBridgeTable(double volume_m3, double contact_angle_rad,
             " is beyond the pendular range at R = " + std::to_string(R * 1e3) +
             " mm (no toroidal bridge of that volume up to rupture); lower the moisture");
       const BridgeShape b = bridge_shape(R, s, *phi, contact_angle_rad);
-      values_[i * kSeparationNodes + j] = kPi * b.neck_radius_m *
-                                          (b.meridian_radius_m + b.neck_radius_m) /
-                                          (b.meridian_radius_m * R);
+      values_[i * kPaddedRow + j + 1] = kPi * b.neck_radius_m *
+                                        (b.meridian_radius_m + b.neck_radius_m) /
+                                        (b.meridian_radius_m * R);
     }
+    // The linear extrapolation one node beyond either end, stored so that the lookup needs no
+    // test for the ends.
+    double* row = &values_[i * kPaddedRow + 1];
+    row[-1] = node(row, kSeparationNodes, -1);
+    row[kSeparationNodes] = node(row, kSeparationNodes, kSeparationNodes);
   }
 }
 
@@ -165,10 +170,8 @@ double LiquidBridgeTable::force_per_tension_m(double half_separation_m, double r
          js, ts);
   const auto along_separation = [&](std::ptrdiff_t row) {
     row = std::clamp<std::ptrdiff_t>(row, 0, kRadiusNodes - 1);
-    const double* v = &values_[static_cast<std::size_t>(row) * kSeparationNodes];
-    const auto j = static_cast<std::ptrdiff_t>(js);
-    return catmull_rom(node(v, kSeparationNodes, j - 1), v[j], v[j + 1],
-                       node(v, kSeparationNodes, j + 2), ts);
+    const double* v = &values_[static_cast<std::size_t>(row) * kPaddedRow + js];  // node js - 1
+    return catmull_rom(v[0], v[1], v[2], v[3], ts);
   };
   double value;
   if (radius_step_m_ <= 0.0) {  // one size: every row is the same

@@ -73,7 +73,10 @@ class LiquidBridgeTable {
  private:
   double volume_m3_, contact_angle_rad_, min_radius_m_, max_radius_m_;
   double rupture_half_separation_m_, radius_step_m_;
-  std::vector<double> values_;  // F / (gamma R), [radius node][separation node]
+  // F / (gamma R), [radius node][separation node + 1], each row with the extrapolated nodes
+  // -1 and kSeparationNodes at its ends.
+  static constexpr std::size_t kPaddedRow = kSeparationNodes + 2;
+  std::vector<double> values_;
 };
 
 // Moisture distribution of Model I: total water V_w shared by N_b equal bridges, V_br = V_w / N_b,
