@@ -25,6 +25,10 @@ using nlohmann::json;
 
 std::atomic<bool> g_stop{false};
 
+// With --out, a checkpoint within a phase every 10 minutes of wall time (besides those at the
+// phase ends and on Ctrl-C).
+constexpr double kCheckpointEveryWallS = 600.0;
+
 extern "C" void on_interrupt(int) {
   g_stop.store(true);
   std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
@@ -596,6 +600,9 @@ int test_command(sim::TestKind kind, const std::vector<std::string>& raw) {
       return fail_input("--out", e.what());
     }
     control.checkpoint_dir = out_dir;
+    // Runs of hours would otherwise lose a whole phase (the report's drop: 40 min) when killed
+    // without warning; a checkpoint of the report bed takes well under a second.
+    control.checkpoint_every_wall_s = kCheckpointEveryWallS;
     if (vtk_every > 0) {
       control.vtk_dir = out_dir + "/vtk";
       control.vtk_every_steps = vtk_every;

@@ -31,8 +31,8 @@ Commands:
         [--threads T] [--out DIR] [--vtk N] [--resume DIR] [--cache-dir DIR]
         [--hold-until SECONDS] [--json]
         The report's virtual LWD / DCP test: drop (cached), moisture, compaction, loading.
-        --out DIR writes result.json, history.csv, procedure.json and checkpoints; Ctrl-C
-        saves one and --resume DIR continues it. --hold-until T then lets the specimen rest
+        --out DIR writes result.json, history.csv, procedure.json and checkpoints (at each
+        phase's end and every 10 min); Ctrl-C saves one and --resume DIR continues it. --hold-until T then lets the specimen rest
         to T s simulated and reports whether it stays at rest (also on a finished run's
         --resume). See docs/virtual-tests.md, docs/moisture.md, docs/accuracy.md.
   study accuracy --test lwd|dcp [--preset quick|standard|report | --scene FILE]

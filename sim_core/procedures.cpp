@@ -169,8 +169,9 @@ class Runner {
     }
     if (model)
       model();
-    const auto wall_start = Clock::now();
+    auto wall_start = Clock::now();
     auto last_report = wall_start;
+    auto last_checkpoint = wall_start;
     std::uint64_t steps_at_report = w.state().step;
     const double dt = w.time_step_s();
     std::string ended;
@@ -211,6 +212,17 @@ class Runner {
       if (control_.vtk_every_steps > 0 && !control_.vtk_dir.empty() &&
           step % control_.vtk_every_steps == 0) {
         write_frame(w);
+      }
+      if (control_.checkpoint_every_wall_s > 0.0 && (step & 255) == 0 &&
+          seconds_since(last_checkpoint) >= control_.checkpoint_every_wall_s) {
+        // A checkpoint as on an interruption, and the phase goes on: the wall time counted so
+        // far moves into the progress it saves.
+        p.monitor = monitor.memory();
+        p.wall_s += seconds_since(wall_start);
+        wall_start = Clock::now();
+        bank_leg_wall_time();
+        save(w);
+        last_checkpoint = Clock::now();
       }
       if (control_.on_progress && (step & 255) == 0) {
         const double since = std::chrono::duration<double>(Clock::now() - last_report).count();
@@ -259,6 +271,11 @@ class Runner {
   // Adds this call of run_procedure's wall time to the progress, once, as it ends or is
   // interrupted, so that a resumed run reports the sum of its legs.
   void add_leg_wall_time() { progress_.wall_s += seconds_since(leg_start_); }
+  // The same while the leg goes on (a checkpoint within a phase): counted once, from here on.
+  void bank_leg_wall_time() {
+    add_leg_wall_time();
+    leg_start_ = Clock::now();
+  }
 
   void set_history_every(std::uint64_t steps) {
     history_every_ = std::max<std::uint64_t>(1, steps);
@@ -312,7 +329,7 @@ class Runner {
   const RunControl& control_;
   ProcedureProgress& progress_;
   std::uint64_t history_every_ = 1;
-  const Clock::time_point leg_start_ = Clock::now();  // this call of run_procedure
+  Clock::time_point leg_start_ = Clock::now();  // this call of run_procedure, or its last banking
 };
 
 void park(World& w, std::size_t b) {

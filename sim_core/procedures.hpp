@@ -312,6 +312,10 @@ struct RunControl {
   // Checkpoint and stop (as on a stop request) once the step count reaches this; 0 = never.
   // For time-boxed batch jobs and for tests of resumption.
   std::uint64_t stop_at_step = 0;
+  // Also checkpoint within a phase once this much wall time has passed since the last
+  // checkpoint (0: at phase ends and on interruption only), so that a run killed without warning
+  // loses at most that much; the run goes on, unchanged.
+  double checkpoint_every_wall_s = 0.0;
   std::function<void(const ProgressInfo&)> on_progress;  // about twice a second (wall)
   std::function<void(const std::string&)> on_log;        // one line per phase end
   // Called after every phase and on interruption, once state.ckpt holds the matching state.

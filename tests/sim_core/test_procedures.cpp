@@ -414,3 +414,59 @@ TEST_CASE("Procedure definitions are validated with the field and range", "[proc
   CHECK(surcharge_mass_kg(report.dcp, report.specimen.cylinder_radius_m) ==
         Approx(16.9).epsilon(0.005));  // report: 16.9 kg (3 figures)
 }
+
+TEST_CASE(
+    "Checkpoints within a phase: the run goes on unchanged, and one killed after any of "
+    "them continues bit-identically",
+    "[procedures][slow]") {
+  // A run killed without warning (no Ctrl-C) leaves only its last checkpoint. With
+  // checkpoint_every_wall_s that one may lie within a phase. Here one is taken at every chance
+  // (every 256 steps), and the first one past 80 % of the drop is copied aside, as a kill would
+  // leave it, and resumed after the run has ended. The drop is given time to settle, so the
+  // resumed phase must also carry on the settle monitor's windows to end at the same step.
+  ProcedureDef def = tiny_procedure(TestKind::kDcp);
+  def.specimen.drop_cap_s = 2.0;
+  RunControl plain;
+  plain.cache_dir = fresh_dir("midphase-cache");
+  const TestResult reference = run_procedure(def, plain);
+  REQUIRE(reference.phases[0].ended == "settled");
+  const double cut_after_s = 0.8 * reference.phases[0].simulated_s;
+
+  RunControl control;
+  control.cache_dir = fresh_dir("midphase-cache-2");  // the drop runs again, checkpointed
+  control.checkpoint_dir = fresh_dir("midphase-run");
+  control.checkpoint_every_wall_s = 1e-9;
+  const std::string aside = fresh_dir("midphase-aside");
+  int within_phase = 0;
+  ProcedureProgress kept;
+  control.save_progress = [&](const ProcedureProgress& p) {
+    if (!p.phase.active)
+      return;
+    ++within_phase;
+    if (!kept.phase.active && p.phase.name == "drop" && !p.history.empty() &&
+        p.history.back().time_s > cut_after_s) {
+      kept = p;
+      std::filesystem::copy_file(control.checkpoint_dir + "/" + p.checkpoint_file,
+                                 aside + "/" + p.checkpoint_file);
+    }
+  };
+  const TestResult checkpointed = run_procedure(def, control);
+  CHECK(checkpointed.state_hash == reference.state_hash);  // saving changes nothing
+  CHECK(checkpointed.penetrations_mm == reference.penetrations_mm);
+  CHECK(within_phase > 10);
+  REQUIRE(kept.phase.active);
+
+  RunControl resuming;
+  resuming.cache_dir = fresh_dir("midphase-cache-3");
+  resuming.checkpoint_dir = aside;
+  const TestResult resumed = run_procedure(def, resuming, &kept);
+  CHECK(resumed.phases[0].simulated_s == reference.phases[0].simulated_s);
+  CHECK(resumed.state_hash == reference.state_hash);
+  CHECK(resumed.penetrations_mm == reference.penetrations_mm);
+  CHECK(resumed.phases.size() == reference.phases.size());
+  // The phase that was cut keeps the wall time counted before the checkpoint, and so does the
+  // run.
+  CHECK(resumed.phases[0].wall_s >= kept.phase.wall_s);
+  CHECK(kept.wall_s > 0.0);
+  CHECK(resumed.wall_s >= kept.wall_s);
+}
