@@ -172,6 +172,16 @@ class Runner {
     auto wall_start = Clock::now();
     auto last_report = wall_start;
     auto last_checkpoint = wall_start;
+    // A checkpoint within the phase (on an interruption, or every checkpoint_every_wall_s):
+    // the settle monitor and the wall time counted so far go into the progress it saves.
+    const auto save_in_phase = [&] {
+      p.monitor = monitor.memory();
+      p.wall_s += seconds_since(wall_start);
+      wall_start = Clock::now();
+      bank_leg_wall_time();
+      save(w);
+      last_checkpoint = Clock::now();
+    };
     std::uint64_t steps_at_report = w.state().step;
     const double dt = w.time_step_s();
     std::string ended;
@@ -187,10 +197,7 @@ class Runner {
       }
       if ((control_.stop_requested && control_.stop_requested->load(std::memory_order_relaxed)) ||
           (control_.stop_at_step > 0 && w.state().step >= control_.stop_at_step)) {
-        p.monitor = monitor.memory();
-        p.wall_s += seconds_since(wall_start);
-        add_leg_wall_time();
-        save(w);
+        save_in_phase();
         throw Interrupted("interrupted in phase '" + spec.name +
                           "' at t = " + std::to_string(w.time_s()) + " s" +
                           (control_.checkpoint_dir.empty() ? "" : "; checkpoint written"));
@@ -215,14 +222,7 @@ class Runner {
       }
       if (control_.checkpoint_every_wall_s > 0.0 && (step & 255) == 0 &&
           seconds_since(last_checkpoint) >= control_.checkpoint_every_wall_s) {
-        // A checkpoint as on an interruption, and the phase goes on: the wall time counted so
-        // far moves into the progress it saves.
-        p.monitor = monitor.memory();
-        p.wall_s += seconds_since(wall_start);
-        wall_start = Clock::now();
-        bank_leg_wall_time();
-        save(w);
-        last_checkpoint = Clock::now();
+        save_in_phase();  // and the phase goes on
       }
       if (control_.on_progress && (step & 255) == 0) {
         const double since = std::chrono::duration<double>(Clock::now() - last_report).count();
@@ -271,7 +271,7 @@ class Runner {
   // Adds this call of run_procedure's wall time to the progress, once, as it ends or is
   // interrupted, so that a resumed run reports the sum of its legs.
   void add_leg_wall_time() { progress_.wall_s += seconds_since(leg_start_); }
-  // The same while the leg goes on (a checkpoint within a phase): counted once, from here on.
+  // The same where the leg may go on (a checkpoint within a phase): counted once, from here on.
   void bank_leg_wall_time() {
     add_leg_wall_time();
     leg_start_ = Clock::now();

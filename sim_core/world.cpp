@@ -683,12 +683,10 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       for (std::size_t b = 0; b < body_count; ++b) {
         const BodyDef& def = m.scene.bodies[b];
         const BodyState& bs = s.bodies[b];
-        if (below_body(bs.z_m, x[i], r, 0.0)) {  // most particles: no call, as if none touched
-          s.body_tangential_overlap_m[b][i] = Vec3{};
-          s.body_force_scratch_N[b][i] = 0.0;
-          continue;
-        }
-        const SurfaceContact sc = body_contact(def, bs.z_m, x[i], r, 0.0);
+        // Most particles lie below the body: no call (body_contact's own first test, inline).
+        const SurfaceContact sc = below_body(bs.z_m, x[i], r, 0.0)
+                                      ? SurfaceContact{}
+                                      : body_contact(def, bs.z_m, x[i], r, 0.0);
         const PairCoefficients c =
             sc.overlap_m > 0.0
                 ? pair_coefficients(m.pair(m.material[i], def.material), r, m.mass_kg[i],

@@ -1,7 +1,7 @@
 // Same scene + seed + thread count => same state; checkpoints restore bit-exactly; results do
 // not depend on the thread count at all (forces are summed in a fixed order).
-#include <catch2/catch.hpp>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
