@@ -190,6 +190,7 @@ int bench_command(const std::vector<std::string>& raw) {
         contacts > 0 ? 1e9 * wall / (static_cast<double>(steps) * contacts) : 0.0;
     out["rebuilds_per_1000_steps"] =
         1000.0 * static_cast<double>(rebuilds) / static_cast<double>(steps);
+    out["thread_rebalances"] = world.thread_rebalance_count();
     out["fill_height_m"] = sim::fill_height_m(world);
     out["state_hash"] = hex64(world.state_hash());
     out["bed_from_cache"] = on_settled_bed ? nlohmann::json(bed.from_cache) : nullptr;
@@ -208,12 +209,14 @@ int bench_command(const std::vector<std::string>& raw) {
                   world.time_step_s());
       std::printf(
           "  %.4g particle-steps/s (%.3f s wall), %.2f contacts, %.2f neighbour candidates "
-          "(%.2f evaluated) per particle, %.1f ns per contact, %.2f rebuilds per 1000 steps\n",
+          "(%.2f evaluated) per particle, %.1f ns per contact, %.2f rebuilds per 1000 steps, "
+          "%llu thread rebalances\n",
           out["particle_steps_per_s"].get<double>(), wall,
           out["contacts_per_particle"].get<double>(),
           out["neighbor_candidates_per_particle"].get<double>(),
           out["evaluated_pairs_per_particle"].get<double>(), out["ns_per_contact"].get<double>(),
-          out["rebuilds_per_1000_steps"].get<double>());
+          out["rebuilds_per_1000_steps"].get<double>(),
+          static_cast<unsigned long long>(world.thread_rebalance_count()));
       if (out.contains("body_displacement_mm")) {
         std::printf("  %s moved down %.4g mm in the timed steps (load at the end %.4g kN)\n",
                     world.model().scene.bodies[0].name.c_str(),

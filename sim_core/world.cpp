@@ -347,7 +347,6 @@ void World::prepare_pair_pass() {
   const Model& m = model_;
   NeighborList& nl = state_.neighbors;
   const std::size_t pairs = nl.size();
-  const std::size_t n = m.radius_m.size();
   nl.coefficients.resize(pairs);
   for (std::size_t k = 0; k < pairs; ++k) {
     const std::uint32_t i = nl.first[k], j = nl.second[k];
@@ -369,9 +368,14 @@ void World::prepare_pair_pass() {
       },
       m.scene.moisture);
 
-  // Blocks of consecutive particles with about equal work: per particle one unit (walls and
-  // integration) plus its pairs, a cross pair counted for the block that evaluates it (the
-  // second particle's), found from a first split by own pairs alone.
+  partition_pairs();
+}
+
+void World::partition_pairs() {
+  const Model& m = model_;
+  NeighborList& nl = state_.neighbors;
+  const std::size_t pairs = nl.size();
+  const std::size_t n = m.radius_m.size();
   PairPartition& p = partition_;
   const std::size_t blocks = static_cast<std::size_t>(m.scene.threads);
   p.first_offset.assign(n + 1, 0);
@@ -379,83 +383,8 @@ void World::prepare_pair_pass() {
     ++p.first_offset[nl.first[k] + 1];
   for (std::size_t i = 0; i < n; ++i)
     p.first_offset[i + 1] += p.first_offset[i];
-  std::vector<double> cost(n);
-  const auto split = [&] {
-    double total = 0.0;
-    for (double c : cost)
-      total += c;
-    p.block_begin.assign(blocks + 1, static_cast<std::uint32_t>(n));
-    p.block_begin[0] = 0;
-    double done = 0.0;
-    std::size_t b = 1;
-    for (std::size_t i = 0; i < n && b < blocks; ++i) {
-      while (b < blocks && done >= total * static_cast<double>(b) / static_cast<double>(blocks))
-        p.block_begin[b++] = static_cast<std::uint32_t>(i);
-      done += cost[i];
-    }
-  };
-  const auto block_of = [&](std::uint32_t particle) {
-    return static_cast<std::size_t>(
-        std::upper_bound(p.block_begin.begin(), p.block_begin.end(), particle) -
-        p.block_begin.begin() - 1);
-  };
-  // A pair costs what the force pass spends on it: in full when within the active skin (as
-  // now), next to nothing otherwise (the refiltering, a rare pass).
-  std::vector<double> pair_cost(pairs);
-  for (std::size_t k = 0; k < pairs; ++k) {
-    pair_cost[k] =
-        pair_within(nl, state_.position_m, m.radius_m, k, m.moisture_range_m + m.active_skin_m)
-            ? 1.0
-            : 0.05;
-  }
-  for (std::size_t i = 0; i < n; ++i)
-    cost[i] = 1.0;
-  for (std::size_t k = 0; k < pairs; ++k)
-    cost[nl.first[k]] += pair_cost[k];
-  split();
-  if (blocks > 1) {
-    for (std::size_t i = 0; i < n; ++i)
-      cost[i] = 1.0;
-    for (std::size_t k = 0; k < pairs; ++k) {
-      const bool cross = block_of(nl.first[k]) != block_of(nl.second[k]);
-      cost[cross ? nl.second[k] : nl.first[k]] += pair_cost[k];
-    }
-    split();
-  }
-
-  p.cross_begin.assign(n, 0);
-  p.cross_slot_begin.assign(n, 0);
-  p.incoming.assign(blocks, {});
-  p.own.assign(blocks, {});
-  p.cross_history_m.clear();
-  std::uint32_t slot = 0;
-  for (std::size_t b = 0; b < blocks; ++b) {
-    const std::uint32_t end_particle = p.block_begin[b + 1];
-    for (std::uint32_t i = p.block_begin[b]; i < end_particle; ++i) {
-      std::uint32_t k = p.first_offset[i];
-      const std::uint32_t k_end = p.first_offset[i + 1];
-      while (k < k_end && nl.second[k] < end_particle)  // sorted by second within i
-        ++k;
-      p.cross_begin[i] = k;
-      p.cross_slot_begin[i] = slot;
-      if (k > p.first_offset[i]) {
-        if (!p.own[b].empty() && p.own[b].back().second == p.first_offset[i])
-          p.own[b].back().second = k;
-        else
-          p.own[b].push_back({p.first_offset[i], k});
-      }
-      for (; k < k_end; ++k, ++slot) {
-        p.incoming[block_of(nl.second[k])].push_back({k, slot});
-        p.cross_history_m.push_back(nl.tangential_overlap_m[k]);
-      }
-    }
-  }
-  p.cross_force_on_second_N.assign(slot, Vec3{});
-  p.cross_torque_on_first_N_m.assign(slot, Vec3{});
-  p.active_own.resize(blocks);
-  p.active_incoming.resize(blocks);
-  p.position_at_filter_m.resize(n);
-  p.filter_pending = true;
+  if (p.cost_rate.size() != n)
+    p.cost_rate.assign(n, 1.0);
 
   // Particles within a skin of the floor or the cylinder. The others cannot reach either before
   // the next build (it comes before any particle has moved half a skin), so the force pass
@@ -484,22 +413,169 @@ void World::prepare_pair_pass() {
     }
   }
 
-  // The second phase (cross-pair slots, walls, bodies) touches only each particle's own sums,
-  // so it has its own split, balanced by its own work: about 15 instructions per particle, 20
-  // per cross pair and 100 per wall contact (a particle within a skin of a wall counts as one).
-  p.phase_two_begin = p.block_begin;
+  // Blocks of consecutive particles with about equal work, one split for every pass. The work
+  // model, in units of one pair: per particle one unit (integration, gravity), a pair in full
+  // when within the active skin (as now) and next to nothing otherwise (the refiltering, a
+  // rare pass), counted for the block that evaluates it (a cross pair: the second particle's,
+  // found from a first split by own pairs alone), 0.1 per cross-pair slot its first particle
+  // adds in the second phase and 0.5 per container wall within a skin. Each particle's work
+  // is scaled by its measured cost rate (rebalance_blocks).
+  std::vector<double> cost(n);
+  const auto split = [&] {
+    double total = 0.0;
+    for (double c : cost)
+      total += c;
+    p.block_begin.assign(blocks + 1, static_cast<std::uint32_t>(n));
+    p.block_begin[0] = 0;
+    double done = 0.0;
+    std::size_t b = 1;
+    for (std::size_t i = 0; i < n && b < blocks; ++i) {
+      while (b < blocks && done >= total * static_cast<double>(b) / static_cast<double>(blocks))
+        p.block_begin[b++] = static_cast<std::uint32_t>(i);
+      done += cost[i];
+    }
+  };
+  const auto block_of = [&](std::uint32_t particle) {
+    return static_cast<std::size_t>(
+        std::upper_bound(p.block_begin.begin(), p.block_begin.end(), particle) -
+        p.block_begin.begin() - 1);
+  };
+  std::vector<double> pair_cost(pairs);
+  for (std::size_t k = 0; k < pairs; ++k) {
+    pair_cost[k] =
+        pair_within(nl, state_.position_m, m.radius_m, k, m.moisture_range_m + m.active_skin_m)
+            ? 1.0
+            : 0.05;
+  }
+  const auto particle_cost = [&](std::size_t i) { return 1.0 + 0.5 * walls_near[i]; };
+  for (std::size_t i = 0; i < n; ++i)
+    cost[i] = particle_cost(i);
+  for (std::size_t k = 0; k < pairs; ++k)
+    cost[nl.first[k]] += pair_cost[k];
+  for (std::size_t i = 0; i < n; ++i)
+    cost[i] *= p.cost_rate[i];
+  split();
   if (blocks > 1) {
     for (std::size_t i = 0; i < n; ++i)
-      cost[i] = 1.0 + 1.3 * (p.first_offset[i + 1] - p.cross_begin[i]) + 6.7 * walls_near[i];
+      cost[i] = particle_cost(i);
+    for (std::size_t k = 0; k < pairs; ++k) {
+      const std::uint32_t i = nl.first[k], j = nl.second[k];
+      const bool cross = block_of(i) != block_of(j);
+      cost[cross ? j : i] += pair_cost[k];
+      if (cross)
+        cost[i] += 0.1;
+    }
+    for (std::size_t i = 0; i < n; ++i)
+      cost[i] *= p.cost_rate[i];
     split();
-    std::swap(p.phase_two_begin, p.block_begin);
   }
+  p.modeled_cost.assign(blocks, 0.0);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    for (std::uint32_t i = p.block_begin[b]; i < p.block_begin[b + 1]; ++i)
+      p.modeled_cost[b] += cost[i];
+  }
+  p.busy.assign(blocks, {});
+  p.steps_timed = 0;
+
+  p.cross_begin.assign(n, 0);
+  p.cross_slot_begin.assign(n, 0);
+  p.incoming.assign(blocks, {});
+  p.own.assign(blocks, {});
+  p.cross_history_m.clear();
+  p.ghost_particle.clear();
+  p.ghost_of_slot.clear();
+  std::uint32_t slot = 0;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const std::uint32_t end_particle = p.block_begin[b + 1];
+    for (std::uint32_t i = p.block_begin[b]; i < end_particle; ++i) {
+      std::uint32_t k = p.first_offset[i];
+      const std::uint32_t k_end = p.first_offset[i + 1];
+      while (k < k_end && nl.second[k] < end_particle)  // sorted by second within i
+        ++k;
+      p.cross_begin[i] = k;
+      p.cross_slot_begin[i] = slot;
+      if (k > p.first_offset[i]) {
+        if (!p.own[b].empty() && p.own[b].back().second == p.first_offset[i])
+          p.own[b].back().second = k;
+        else
+          p.own[b].push_back({p.first_offset[i], k});
+      }
+      if (k < k_end)
+        p.ghost_particle.push_back(i);
+      for (; k < k_end; ++k, ++slot) {
+        p.incoming[block_of(nl.second[k])].push_back({k, slot});
+        p.cross_history_m.push_back(nl.tangential_overlap_m[k]);
+        p.ghost_of_slot.push_back(static_cast<std::uint32_t>(p.ghost_particle.size() - 1));
+      }
+    }
+  }
+  p.cross_force_on_second_N.assign(slot, Vec3{});
+  p.cross_torque_on_first_N_m.assign(slot, Vec3{});
+  p.ghost.resize(p.ghost_particle.size());
+  p.ghost_begin.resize(blocks + 1);
   p.near_container_begin.resize(blocks + 1);
   for (std::size_t b = 0; b <= blocks; ++b) {
+    p.ghost_begin[b] = static_cast<std::uint32_t>(
+        std::lower_bound(p.ghost_particle.begin(), p.ghost_particle.end(), p.block_begin[b]) -
+        p.ghost_particle.begin());
     p.near_container_begin[b] = static_cast<std::uint32_t>(
-        std::lower_bound(p.near_container.begin(), p.near_container.end(), p.phase_two_begin[b]) -
+        std::lower_bound(p.near_container.begin(), p.near_container.end(), p.block_begin[b]) -
         p.near_container.begin());
   }
+  p.active_own.resize(blocks);
+  p.active_incoming.resize(blocks);
+  p.position_at_filter_m.resize(n);
+  p.filter_pending = true;
+}
+
+void World::set_thread_cost_rates(std::vector<double> rate_per_particle) {
+  if (rate_per_particle.size() != particle_count())
+    throw std::invalid_argument("set_thread_cost_rates: one rate per particle");
+  for (double rate : rate_per_particle) {
+    if (!(std::isfinite(rate) && rate > 0.0))
+      throw std::invalid_argument("set_thread_cost_rates: rates must be finite and positive");
+  }
+  partition_.cost_rate = std::move(rate_per_particle);
+  partition_pairs();
+}
+
+namespace {
+// A window long enough that a block's busy time is well above the clock's and the scheduler's
+// noise (about 1 s of work on the report bed), and a threshold above the scatter of balanced
+// windows, so that the split is not redone for noise.
+constexpr std::uint64_t kRebalanceWindowSteps = 1000;
+constexpr double kRebalanceThreshold = 1.05;
+}  // namespace
+
+void World::rebalance_blocks() {
+  PairPartition& p = partition_;
+  const std::size_t blocks = p.busy.size();
+  if (blocks < 2 || ++p.steps_timed < kRebalanceWindowSteps)
+    return;
+  double busy_total = 0.0, busy_max = 0.0, modeled_total = 0.0;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    busy_total += p.busy[b].seconds;
+    busy_max = std::max(busy_max, p.busy[b].seconds);
+    modeled_total += p.modeled_cost[b];
+  }
+  const double busy_mean = busy_total / static_cast<double>(blocks);
+  if (!(busy_max > kRebalanceThreshold * busy_mean) || !(modeled_total > 0.0)) {
+    p.busy.assign(blocks, {});
+    p.steps_timed = 0;
+    return;
+  }
+  // Each block's particles cost, per unit of the model, what its busy time says relative to
+  // all blocks': scale their rates by that, so that the next split balances measured time.
+  for (std::size_t b = 0; b < blocks; ++b) {
+    if (!(p.modeled_cost[b] > 0.0) || !(p.busy[b].seconds > 0.0))
+      continue;
+    const double correction =
+        (p.busy[b].seconds / p.modeled_cost[b]) / (busy_total / modeled_total);
+    for (std::uint32_t i = p.block_begin[b]; i < p.block_begin[b + 1]; ++i)
+      p.cost_rate[i] *= correction;
+  }
+  ++p.rebalances;
+  partition_pairs();
 }
 
 template <class Moisture>
@@ -520,9 +596,10 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   // Pairs in batches of the vectorised kernel: for_each_pair(visit) calls visit(k, history,
   // token) for each pair, in order, with the pair's history slot. A pair out of range gets its
   // history cleared; every other pair's contribution goes, in the same order, to
-  // emit(k, token, force on second, torque on first, torque on second).
+  // emit(k, token, force on second, torque on first, torque on second). first_of(i, token)
+  // gives the first particle's position, velocity, spin and radius.
   const auto evaluate_pairs = [&](const auto& for_each_pair, ContactBatch& batch,
-                                  const auto& emit) {
+                                  const auto& first_of, const auto& emit) {
     Vec3* history_of[ContactBatch::kCapacity];
     std::uint32_t token_of[ContactBatch::kCapacity];
     std::size_t lanes = 0;
@@ -566,8 +643,9 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     for_each_pair([&](std::size_t k, Vec3& history_slot, std::uint32_t token) {
       const std::uint32_t i = nl.first[k];
       const std::uint32_t j = nl.second[k];
-      const double ri = m.radius_m[i], rj = m.radius_m[j];
-      const Vec3 delta = x[j] - x[i];
+      const auto first = first_of(i, token);
+      const double ri = first.radius_m, rj = m.radius_m[j];
+      const Vec3 delta = x[j] - first.position_m;
       const double dist_sq = norm_sq(delta);
       const double reach = ri + rj + range;
       const PairCoefficients& c = nl.coefficients[k];
@@ -578,7 +656,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       batch.delta_z[lanes] = delta.z;
       batch.radius_first_m[lanes] = ri;
       batch.radius_second_m[lanes] = rj;
-      batch.set_motion(lanes, v[i], w[i], v[j], w[j]);
+      batch.set_motion(lanes, first.velocity_m_per_s, first.angular_velocity_rad_per_s, v[j], w[j]);
       batch.set_law_inputs(lanes, c, history);
       history_of[lanes] = &history_slot;
       token_of[lanes] = token;
@@ -677,8 +755,8 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
         }
       }
     }
-    const std::uint32_t end = body_count > 0 ? part.phase_two_begin[block + 1] : 0;
-    for (std::uint32_t i = part.phase_two_begin[block]; i < end; ++i) {
+    const std::uint32_t end = body_count > 0 ? part.block_begin[block + 1] : 0;
+    for (std::uint32_t i = part.block_begin[block]; i < end; ++i) {
       const double r = m.radius_m[i];
       for (std::size_t b = 0; b < body_count; ++b) {
         const BodyDef& def = m.scene.bodies[b];
@@ -750,6 +828,9 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
             visit(k, part.cross_history_m[slot], slot);
         },
         batches_[b],
+        [&](std::uint32_t, std::uint32_t slot) -> const PairPartition::Ghost& {
+          return part.ghost[part.ghost_of_slot[slot]];
+        },
         [&](std::size_t k, std::uint32_t slot, const Vec3& on_second, const Vec3& torque_first,
             const Vec3& torque_second) {
           const std::uint32_t j = nl.second[k];
@@ -764,6 +845,15 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
             visit(k, nl.tangential_overlap_m[k], k);
         },
         batches_[b],
+        [&](std::uint32_t i, std::uint32_t) {
+          struct First {
+            const Vec3& position_m;
+            const Vec3& velocity_m_per_s;
+            const Vec3& angular_velocity_rad_per_s;
+            double radius_m;
+          };
+          return First{x[i], v[i], w[i], m.radius_m[i]};
+        },
         [&](std::size_t k, std::uint32_t, const Vec3& on_second, const Vec3& torque_first,
             const Vec3& torque_second) {
           const std::uint32_t i = nl.first[k], j = nl.second[k];
@@ -774,7 +864,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
         });
   };
   const auto phase_two = [&](std::size_t b) {
-    for (std::uint32_t i = part.phase_two_begin[b]; i < part.phase_two_begin[b + 1]; ++i) {
+    for (std::uint32_t i = part.block_begin[b]; i < part.block_begin[b + 1]; ++i) {
       std::uint32_t slot = part.cross_slot_begin[i];
       for (std::uint32_t k = part.cross_begin[i]; k < part.first_offset[i + 1]; ++k, ++slot) {
         nl.tangential_overlap_m[k] = part.cross_history_m[slot];
@@ -792,7 +882,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     add_surface_contacts(b, batches_[b]);
     if (second_half_kick) {
       const double half = 0.5 * dt;
-      for (std::uint32_t i = part.phase_two_begin[b]; i < part.phase_two_begin[b + 1]; ++i) {
+      for (std::uint32_t i = part.block_begin[b]; i < part.block_begin[b + 1]; ++i) {
         s.velocity_m_per_s[i] += (half * m.inv_mass_per_kg[i]) * s.force_N[i];
         s.angular_velocity_rad_per_s[i] += (half * m.inv_inertia_per_kg_m2[i]) * s.torque_N_m[i];
       }
@@ -802,15 +892,34 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     phase_one(0);
     phase_two(0);
   } else {
+    // Each block's ghosts come from the state as it is now, packed by the block itself.
+    const auto pack_ghosts = [&](std::size_t b) {
+      for (std::uint32_t ghost = part.ghost_begin[b]; ghost < part.ghost_begin[b + 1]; ++ghost) {
+        const std::uint32_t i = part.ghost_particle[ghost];
+        part.ghost[ghost] = {x[i], v[i], w[i], m.radius_m[i]};
+      }
+    };
 #pragma omp parallel num_threads(static_cast <int>(blocks))
     {
       const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
       const std::size_t team = static_cast<std::size_t>(omp_get_num_threads());
-      for (std::size_t b = t; b < blocks; b += team)
-        phase_one(b);
+      for (std::size_t b = t; b < blocks; b += team) {
+        const double start_s = omp_get_wtime();
+        pack_ghosts(b);
+        part.busy[b].seconds += omp_get_wtime() - start_s;
+      }
 #pragma omp barrier
-      for (std::size_t b = t; b < blocks; b += team)
+      for (std::size_t b = t; b < blocks; b += team) {
+        const double start_s = omp_get_wtime();
+        phase_one(b);
+        part.busy[b].seconds += omp_get_wtime() - start_s;
+      }
+#pragma omp barrier
+      for (std::size_t b = t; b < blocks; b += team) {
+        const double start_s = omp_get_wtime();
         phase_two(b);
+        part.busy[b].seconds += omp_get_wtime() - start_s;
+      }
     }
   }
 
@@ -850,18 +959,43 @@ void World::step() {
   const std::vector<Vec3>& at_filter = partition_.position_at_filter_m;
   const bool filter_matches = list_matches && at_filter.size() == s.position_m.size();
   bool moved = false, moved_active = false;
-#pragma omp parallel for schedule(static) reduction(||                     \
-                                                    : moved, moved_active) \
-    num_threads(m.scene.threads)
-  for (std::int64_t ii = 0; ii < n; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    s.velocity_m_per_s[i] += (half * m.inv_mass_per_kg[i]) * s.force_N[i];
-    s.angular_velocity_rad_per_s[i] += (half * m.inv_inertia_per_kg_m2[i]) * s.torque_N_m[i];
-    s.position_m[i] += dt * s.velocity_m_per_s[i];
-    if (filter_matches) {
-      moved = moved || norm_sq(s.position_m[i] - nl.position_at_build_m[i]) > limit_sq;
-      moved_active = moved_active || norm_sq(s.position_m[i] - at_filter[i]) > active_limit_sq;
+  // In the force pass's blocks, so that each thread moves the particles whose forces it sums.
+  PairPartition& part = partition_;
+  const std::size_t blocks = part.busy.size();
+  const bool in_blocks = blocks > 1 && part.block_begin.size() == blocks + 1 &&
+                         part.block_begin.back() == static_cast<std::uint32_t>(n);
+  const auto integrate = [&](std::uint32_t begin, std::uint32_t end) {
+    bool moved_here = false, moved_active_here = false;
+    for (std::uint32_t i = begin; i < end; ++i) {
+      s.velocity_m_per_s[i] += (half * m.inv_mass_per_kg[i]) * s.force_N[i];
+      s.angular_velocity_rad_per_s[i] += (half * m.inv_inertia_per_kg_m2[i]) * s.torque_N_m[i];
+      s.position_m[i] += dt * s.velocity_m_per_s[i];
+      if (filter_matches) {
+        moved_here = moved_here || norm_sq(s.position_m[i] - nl.position_at_build_m[i]) > limit_sq;
+        moved_active_here =
+            moved_active_here || norm_sq(s.position_m[i] - at_filter[i]) > active_limit_sq;
+      }
     }
+    return std::pair{moved_here, moved_active_here};
+  };
+  if (in_blocks) {
+#pragma omp parallel reduction(|| : moved, moved_active) num_threads(static_cast <int>(blocks))
+    {
+      const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+      const std::size_t team = static_cast<std::size_t>(omp_get_num_threads());
+      for (std::size_t b = t; b < blocks; b += team) {
+        const double start_s = omp_get_wtime();
+        const auto [moved_b, moved_active_b] =
+            integrate(part.block_begin[b], part.block_begin[b + 1]);
+        moved = moved || moved_b;
+        moved_active = moved_active || moved_active_b;
+        part.busy[b].seconds += omp_get_wtime() - start_s;
+      }
+    }
+  } else {
+    const auto [moved_all, moved_active_all] = integrate(0, static_cast<std::uint32_t>(n));
+    moved = moved_all;
+    moved_active = moved_active_all;
   }
   for (std::size_t b = 0; b < s.bodies.size(); ++b) {
     BodyState& bs = s.bodies[b];
@@ -880,6 +1014,7 @@ void World::step() {
     partition_.filter_pending = true;
   // Forces, and the particles' second half kick in the same pass.
   compute_forces(true);
+  rebalance_blocks();
 
   // The bodies' second half kick with their new forces.
   for (std::size_t b = 0; b < s.bodies.size(); ++b) {

@@ -165,6 +165,13 @@ class World {
   std::size_t contact_count() const;  // particle-particle pairs with overlap > 0
   // Listed pairs the force pass visited at the last step (those within the active skin).
   std::size_t active_pair_count() const;
+  // How often the threads' split was redone from measured times (rebalance_blocks).
+  std::uint64_t thread_rebalance_count() const { return partition_.rebalances; }
+  // Re-splits the particles among threads as if particle i cost rate_per_particle[i] times the
+  // work model (the balancer's own estimate otherwise). For tests: results do not depend on it.
+  void set_thread_cost_rates(std::vector<double> rate_per_particle);
+  // The first particle of each thread's block, and the particle count at the end.
+  const std::vector<std::uint32_t>& thread_block_begin() const { return partition_.block_begin; }
   const Health& last_health() const { return health_; }
   // Runs the health check now; throws SimulationError when it fails.
   void check_health();
@@ -189,6 +196,13 @@ class World {
   // Derives from a new neighbour list what the pair pass needs: the per-pair coefficients and
   // the split of the work among threads.
   void prepare_pair_pass();
+  // Splits the particles and their pairs into one block per thread, balanced by the work model
+  // times the measured cost rates; the neighbour list must hold every pair's history (as it
+  // does between steps).
+  void partition_pairs();
+  // Every kRebalanceWindowSteps steps on several threads: when the blocks' busy times differ
+  // by more than kRebalanceThreshold, corrects the cost rates by them and splits again.
+  void rebalance_blocks();
   // Makes `law` the scene's, with what it leaves to the particles filled in, and derives its
   // range and speed bound (constructor and set_moisture).
   void adopt_moisture(const MoistureLaw& law);
@@ -201,11 +215,12 @@ class World {
   // evaluated by the second particle's block, before its own pairs, and leaves the first
   // particle's share in a slot that the first's block adds after its own pairs: every
   // particle thus still sums its pairs in ascending pair order.
+  // One split serves every pass of a step (integration, both phases), so that a particle's
+  // data stay in one core's cache from step to step.
   struct PairPartition {
     std::vector<std::uint32_t> block_begin;
-    std::vector<std::uint32_t> phase_two_begin;  // the second phase's own split (see .cpp)
     // Particles within a skin of the floor or the cylinder when the list was built, ascending;
-    // those of the second phase's block b are [near_container_begin[b], [b + 1]).
+    // those of block b are [near_container_begin[b], [b + 1]).
     std::vector<std::uint32_t> near_container;
     std::vector<std::uint32_t> near_container_begin;
     std::vector<std::uint32_t> first_offset;      // pairs of first particle i: [i], [i + 1])
@@ -228,6 +243,28 @@ class World {
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> active_incoming;
     std::vector<Vec3> position_at_filter_m;
     bool filter_pending = true;
+    // Ghosts: the first particles of cross pairs, packed by their own block at the start of
+    // each force pass (ghost_particle ascending, block b's are [ghost_begin[b], [b + 1])), so
+    // that the evaluating block reads them as one contiguous run instead of scattered lines
+    // another core has just written.
+    struct Ghost {
+      Vec3 position_m, velocity_m_per_s, angular_velocity_rad_per_s;
+      double radius_m;
+    };
+    std::vector<Ghost> ghost;
+    std::vector<std::uint32_t> ghost_particle;
+    std::vector<std::uint32_t> ghost_begin;
+    std::vector<std::uint32_t> ghost_of_slot;  // per cross pair slot
+    // Balancing: each particle's relative cost per unit of the work model, corrected from the
+    // blocks' measured busy times (rebalance_blocks); not state, results do not depend on it.
+    std::vector<double> cost_rate;
+    std::vector<double> modeled_cost;  // per block, at the split
+    struct alignas(64) BusyTime {
+      double seconds = 0.0;
+    };
+    std::vector<BusyTime> busy;  // per block, since the split
+    std::uint64_t steps_timed = 0;
+    std::uint64_t rebalances = 0;
   };
   PairPartition partition_;
   std::vector<ContactBatch> batches_;  // kernel scratch, one per thread

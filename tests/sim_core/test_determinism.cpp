@@ -75,6 +75,33 @@ TEST_CASE("identical runs give identical state hashes, on 1 and 2 threads", "[de
   }
 }
 
+TEST_CASE("re-splitting the threads' work mid-run leaves the results bit-identical",
+          "[determinism]") {
+  // The balancer re-splits the particles among threads whenever measured times say so; any
+  // split must give the one-thread result, cross-pair histories and ghosts included.
+  for (Wetting wetting : {Wetting::kDry, Wetting::kLiquidBridge}) {
+    INFO("wetting " << static_cast<int>(wetting));
+    World one(busy_scene(wetting, 1)), three(busy_scene(wetting, 3));
+    const std::size_t n = one.particle_count();
+    const auto split_after = [&](std::size_t expensive_begin, std::size_t expensive_end) {
+      std::vector<double> rate(n, 1.0);
+      for (std::size_t i = expensive_begin; i < expensive_end; ++i)
+        rate[i] = 40.0;
+      const std::vector<std::uint32_t> before = three.thread_block_begin();
+      three.set_thread_cost_rates(rate);
+      CHECK(three.thread_block_begin() != before);  // the split did move
+    };
+    one.run_steps(3000);
+    three.run_steps(1000);
+    split_after(0, n / 10);  // the first block shrinks to about a tenth's worth of particles
+    three.run_steps(1000);
+    split_after(n - n / 10, n);  // now the last one does
+    three.run_steps(1000);
+    CHECK(three.thread_block_begin().size() == 4);
+    CHECK(one.state_hash() == three.state_hash());
+  }
+}
+
 TEST_CASE("a restored checkpoint continues bit-identically", "[determinism][checkpoint]") {
   for (Wetting wetting : {Wetting::kDry, Wetting::kSuction, Wetting::kLiquidBridge}) {
     INFO("wetting " << static_cast<int>(wetting));
