@@ -23,6 +23,14 @@ std::string fmt(double v) {
   return format_g(v);
 }
 
+// What the pair gather reads of one particle, from the state's arrays or from a ghost.
+struct ParticleView {
+  const Vec3& position_m;
+  const Vec3& velocity_m_per_s;
+  const Vec3& angular_velocity_rad_per_s;
+  double radius_m;
+};
+
 void require(bool ok, const std::string& field, const std::string& what, double got) {
   if (!ok)
     throw SceneError(field, "must be " + what + " (got " + fmt(got) + ")");
@@ -416,10 +424,9 @@ void World::partition_pairs() {
   // Blocks of consecutive particles with about equal work, one split for every pass. The work
   // model, in units of one pair: per particle one unit (integration, gravity), a pair in full
   // when within the active skin (as now) and next to nothing otherwise (the refiltering, a
-  // rare pass), counted for the block that evaluates it (a cross pair: the second particle's,
-  // found from a first split by own pairs alone), 0.1 per cross-pair slot its first particle
-  // adds in the second phase and 0.5 per container wall within a skin. Each particle's work
-  // is scaled by its measured cost rate (rebalance_blocks).
+  // rare pass), counted for the blocks that evaluate it (a cross pair for both, found from a
+  // first split by pairs alone), and 0.5 per container wall within a skin. Each particle's
+  // work is scaled by its measured cost rate (rebalance_blocks).
   std::vector<double> cost(n);
   const auto split = [&] {
     double total = 0.0;
@@ -460,10 +467,9 @@ void World::partition_pairs() {
       cost[i] = particle_cost(i);
     for (std::size_t k = 0; k < pairs; ++k) {
       const std::uint32_t i = nl.first[k], j = nl.second[k];
-      const bool cross = block_of(i) != block_of(j);
-      cost[cross ? j : i] += pair_cost[k];
-      if (cross)
-        cost[i] += 0.1;
+      cost[i] += pair_cost[k];
+      if (block_of(i) != block_of(j))
+        cost[j] += pair_cost[k];
     }
     for (std::size_t i = 0; i < n; ++i)
       cost[i] *= p.cost_rate[i];
@@ -477,13 +483,11 @@ void World::partition_pairs() {
   p.busy.assign(blocks, {});
   p.steps_timed = 0;
 
-  p.cross_begin.assign(n, 0);
-  p.cross_slot_begin.assign(n, 0);
   p.incoming.assign(blocks, {});
-  p.own.assign(blocks, {});
   p.cross_history_m.clear();
-  p.ghost_particle.clear();
-  p.ghost_of_slot.clear();
+  // Every particle of a cross pair is a ghost, packed by its block for the other.
+  constexpr std::uint32_t kNoGhost = ~std::uint32_t{0};
+  std::vector<std::uint32_t> ghost_index(n, kNoGhost);  // becomes ghost_of_particle
   std::uint32_t slot = 0;
   for (std::size_t b = 0; b < blocks; ++b) {
     const std::uint32_t end_particle = p.block_begin[b + 1];
@@ -492,25 +496,21 @@ void World::partition_pairs() {
       const std::uint32_t k_end = p.first_offset[i + 1];
       while (k < k_end && nl.second[k] < end_particle)  // sorted by second within i
         ++k;
-      p.cross_begin[i] = k;
-      p.cross_slot_begin[i] = slot;
-      if (k > p.first_offset[i]) {
-        if (!p.own[b].empty() && p.own[b].back().second == p.first_offset[i])
-          p.own[b].back().second = k;
-        else
-          p.own[b].push_back({p.first_offset[i], k});
-      }
-      if (k < k_end)
-        p.ghost_particle.push_back(i);
       for (; k < k_end; ++k, ++slot) {
         p.incoming[block_of(nl.second[k])].push_back({k, slot});
         p.cross_history_m.push_back(nl.tangential_overlap_m[k]);
-        p.ghost_of_slot.push_back(static_cast<std::uint32_t>(p.ghost_particle.size() - 1));
+        ghost_index[i] = ghost_index[nl.second[k]] = 0;
       }
     }
   }
-  p.cross_force_on_second_N.assign(slot, Vec3{});
-  p.cross_torque_on_first_N_m.assign(slot, Vec3{});
+  p.ghost_particle.clear();
+  for (std::uint32_t i = 0; i < n; ++i) {
+    if (ghost_index[i] != kNoGhost) {
+      ghost_index[i] = static_cast<std::uint32_t>(p.ghost_particle.size());
+      p.ghost_particle.push_back(i);
+    }
+  }
+  p.ghost_of_particle = std::move(ghost_index);
   p.ghost.resize(p.ghost_particle.size());
   p.ghost_begin.resize(blocks + 1);
   p.near_container_begin.resize(blocks + 1);
@@ -522,7 +522,7 @@ void World::partition_pairs() {
         std::lower_bound(p.near_container.begin(), p.near_container.end(), p.block_begin[b]) -
         p.near_container.begin());
   }
-  p.active_own.resize(blocks);
+  p.active_pairs.resize(blocks);
   p.active_incoming.resize(blocks);
   p.position_at_filter_m.resize(n);
   p.filter_pending = true;
@@ -593,13 +593,24 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   const auto& w = s.angular_velocity_rad_per_s;
   const double range = Moisture::kActive ? m.moisture_range_m : 0.0;
 
+  PairPartition& part = partition_;
+  const auto particle = [&](std::uint32_t i) {
+    return ParticleView{x[i], v[i], w[i], m.radius_m[i]};
+  };
+  const auto ghost_view = [&](std::uint32_t g) {
+    const PairPartition::Ghost& ghost = part.ghost[g];
+    return ParticleView{ghost.position_m, ghost.velocity_m_per_s, ghost.angular_velocity_rad_per_s,
+                        ghost.radius_m};
+  };
+  const auto ghost_of = [&](std::uint32_t i) { return ghost_view(part.ghost_of_particle[i]); };
+
   // Pairs in batches of the vectorised kernel: for_each_pair(visit) calls visit(k, history,
   // token) for each pair, in order, with the pair's history slot. A pair out of range gets its
   // history cleared; every other pair's contribution goes, in the same order, to
-  // emit(k, token, force on second, torque on first, torque on second). first_of(i, token)
-  // gives the first particle's position, velocity, spin and radius.
+  // emit(k, token, force on second, torque on first, torque on second). first_of(i, token) and
+  // second_of(j, token) give the particles' positions, velocities, spins and radii.
   const auto evaluate_pairs = [&](const auto& for_each_pair, ContactBatch& batch,
-                                  const auto& first_of, const auto& emit) {
+                                  const auto& first_of, const auto& second_of, const auto& emit) {
     Vec3* history_of[ContactBatch::kCapacity];
     std::uint32_t token_of[ContactBatch::kCapacity];
     std::size_t lanes = 0;
@@ -643,9 +654,10 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     for_each_pair([&](std::size_t k, Vec3& history_slot, std::uint32_t token) {
       const std::uint32_t i = nl.first[k];
       const std::uint32_t j = nl.second[k];
-      const auto first = first_of(i, token);
-      const double ri = first.radius_m, rj = m.radius_m[j];
-      const Vec3 delta = x[j] - first.position_m;
+      const ParticleView first = first_of(i, token);
+      const ParticleView second = second_of(j, token);
+      const double ri = first.radius_m, rj = second.radius_m;
+      const Vec3 delta = second.position_m - first.position_m;
       const double dist_sq = norm_sq(delta);
       const double reach = ri + rj + range;
       const PairCoefficients& c = nl.coefficients[k];
@@ -656,7 +668,8 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       batch.delta_z[lanes] = delta.z;
       batch.radius_first_m[lanes] = ri;
       batch.radius_second_m[lanes] = rj;
-      batch.set_motion(lanes, first.velocity_m_per_s, first.angular_velocity_rad_per_s, v[j], w[j]);
+      batch.set_motion(lanes, first.velocity_m_per_s, first.angular_velocity_rad_per_s,
+                       second.velocity_m_per_s, second.angular_velocity_rad_per_s);
       batch.set_law_inputs(lanes, c, history);
       history_of[lanes] = &history_slot;
       token_of[lanes] = token;
@@ -728,7 +741,6 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       if (++lanes == ContactBatch::kCapacity)
         flush();
     };
-    const PairPartition& part = partition_;
     for (std::uint32_t near = part.near_container_begin[block];
          near < part.near_container_begin[block + 1]; ++near) {
       const std::uint32_t i = part.near_container[near];
@@ -776,13 +788,12 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     flush();
   };
 
-  // Phase 1, each block: gravity; its incoming cross pairs (the second particle's share added,
-  // the first's left in the pair's slot); its own pairs, added to both particles.
-  // Phase 2, each block, after all of phase 1: the slots of its particles' cross pairs, then
-  // their walls and bodies. Every particle's sum runs gravity, pairs in ascending pair order,
-  // surfaces, whatever the number of blocks: one thread and many give bit-identical results.
-  PairPartition& part = partition_;
-  const std::size_t blocks = part.own.size();
+  // Phase 1, each block: gravity; its incoming cross pairs (the second particle's share); its
+  // own pairs (both shares) and outgoing cross pairs (the first's share), in pair order.
+  // Phase 2, each block, right after: its particles' walls and bodies. Every particle's sum
+  // runs gravity, pairs in ascending pair order, surfaces, whatever the number of blocks: one
+  // thread and many give bit-identical results.
+  const std::size_t blocks = part.incoming.size();
   if (batches_.size() < blocks)
     batches_.resize(blocks);
   // Block b's pairs within the active skin of their range; a pair left out is out of range, so
@@ -791,15 +802,14 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     const auto within = [&](std::uint32_t k) {
       return pair_within(nl, x, m.radius_m, k, range + m.active_skin_m);
     };
-    auto& own = part.active_own[b];
-    own.clear();
-    for (const auto& [begin, end] : part.own[b]) {
-      for (std::uint32_t k = begin; k < end; ++k) {
-        if (within(k))
-          own.push_back(k);
-        else
-          nl.tangential_overlap_m[k] = Vec3{};
-      }
+    auto& block_pairs = part.active_pairs[b];
+    block_pairs.clear();
+    for (std::uint32_t k = part.first_offset[part.block_begin[b]];
+         k < part.first_offset[part.block_begin[b + 1]]; ++k) {
+      if (within(k))
+        block_pairs.push_back(k);
+      else
+        nl.tangential_overlap_m[k] = Vec3{};
     }
     auto& incoming = part.active_incoming[b];
     incoming.clear();
@@ -814,71 +824,49 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   };
   const bool filter = part.filter_pending;
   const auto phase_one = [&](std::size_t b) {
+    const std::uint32_t block_end = part.block_begin[b + 1];
     if (filter)
       filter_pairs(b);
     for (std::uint32_t i = part.block_begin[b]; i < part.block_begin[b + 1]; ++i) {
       s.force_N[i] = m.mass_kg[i] * g;
       s.torque_N_m[i] = Vec3{};
     }
-    // Incoming cross pairs keep their history and results in the partition's slots, so that
-    // no cache line is written by two threads.
+    // Incoming cross pairs, for their second particle: the first is a ghost, the history the
+    // second's copy in the pair's slot.
     evaluate_pairs(
         [&](const auto& visit) {
           for (const auto& [k, slot] : part.active_incoming[b])
             visit(k, part.cross_history_m[slot], slot);
         },
-        batches_[b],
-        [&](std::uint32_t, std::uint32_t slot) -> const PairPartition::Ghost& {
-          return part.ghost[part.ghost_of_slot[slot]];
-        },
-        [&](std::size_t k, std::uint32_t slot, const Vec3& on_second, const Vec3& torque_first,
+        batches_[b], [&](std::uint32_t i, std::uint32_t) { return ghost_of(i); },
+        [&](std::uint32_t j, std::uint32_t) { return particle(j); },
+        [&](std::size_t k, std::uint32_t, const Vec3& on_second, const Vec3&,
             const Vec3& torque_second) {
           const std::uint32_t j = nl.second[k];
           s.force_N[j] += on_second;
           s.torque_N_m[j] += torque_second;
-          part.cross_force_on_second_N[slot] = on_second;
-          part.cross_torque_on_first_N_m[slot] = torque_first;
         });
+    // The block's pairs: its own, added to both particles, and its outgoing cross pairs, added
+    // to the first only (the second is a ghost).
     evaluate_pairs(
         [&](const auto& visit) {
-          for (std::uint32_t k : part.active_own[b])
+          for (std::uint32_t k : part.active_pairs[b])
             visit(k, nl.tangential_overlap_m[k], k);
         },
-        batches_[b],
-        [&](std::uint32_t i, std::uint32_t) {
-          struct First {
-            const Vec3& position_m;
-            const Vec3& velocity_m_per_s;
-            const Vec3& angular_velocity_rad_per_s;
-            double radius_m;
-          };
-          return First{x[i], v[i], w[i], m.radius_m[i]};
-        },
+        batches_[b], [&](std::uint32_t i, std::uint32_t) { return particle(i); },
+        [&](std::uint32_t j, std::uint32_t) { return j < block_end ? particle(j) : ghost_of(j); },
         [&](std::size_t k, std::uint32_t, const Vec3& on_second, const Vec3& torque_first,
             const Vec3& torque_second) {
           const std::uint32_t i = nl.first[k], j = nl.second[k];
           s.force_N[i] -= on_second;
           s.torque_N_m[i] += torque_first;
-          s.force_N[j] += on_second;
-          s.torque_N_m[j] += torque_second;
+          if (j < block_end) {
+            s.force_N[j] += on_second;
+            s.torque_N_m[j] += torque_second;
+          }
         });
   };
   const auto phase_two = [&](std::size_t b) {
-    for (std::uint32_t i = part.block_begin[b]; i < part.block_begin[b + 1]; ++i) {
-      std::uint32_t slot = part.cross_slot_begin[i];
-      for (std::uint32_t k = part.cross_begin[i]; k < part.first_offset[i + 1]; ++k, ++slot) {
-        nl.tangential_overlap_m[k] = part.cross_history_m[slot];
-        // A cross pair out of range this step left no result: it contributes nothing (the
-        // gather's in-range test, repeated here).
-        const std::uint32_t j = nl.second[k];
-        const double reach = m.radius_m[i] + m.radius_m[j] + range;
-        const double dist_sq = norm_sq(x[j] - x[i]);
-        if (dist_sq < reach * reach && dist_sq != 0.0) {
-          s.force_N[i] -= part.cross_force_on_second_N[slot];
-          s.torque_N_m[i] += part.cross_torque_on_first_N_m[slot];
-        }
-      }
-    }
     add_surface_contacts(b, batches_[b]);
     if (second_half_kick) {
       const double half = 0.5 * dt;
@@ -909,14 +897,10 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
         part.busy[b].seconds += omp_get_wtime() - start_s;
       }
 #pragma omp barrier
+      // From here on each block reads only its own particles and the ghosts.
       for (std::size_t b = t; b < blocks; b += team) {
         const double start_s = omp_get_wtime();
         phase_one(b);
-        part.busy[b].seconds += omp_get_wtime() - start_s;
-      }
-#pragma omp barrier
-      for (std::size_t b = t; b < blocks; b += team) {
-        const double start_s = omp_get_wtime();
         phase_two(b);
         part.busy[b].seconds += omp_get_wtime() - start_s;
       }
@@ -1096,8 +1080,9 @@ double World::elastic_energy_J() const {
 
 std::size_t World::active_pair_count() const {
   std::size_t count = 0;
-  for (std::size_t b = 0; b < partition_.active_own.size(); ++b)
-    count += partition_.active_own[b].size() + partition_.active_incoming[b].size();
+  // A cross pair is visited by both its blocks; count it once.
+  for (std::size_t b = 0; b < partition_.active_pairs.size(); ++b)
+    count += partition_.active_pairs[b].size();
   return count;
 }
 

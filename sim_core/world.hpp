@@ -212,9 +212,11 @@ class World {
   // How the pair pass splits among threads (derived from the neighbour list, not state).
   // Block b owns particles [block_begin[b], block_begin[b + 1]) and the pairs whose first
   // particle it owns. A pair whose second particle lies in a later block ("cross" pair) is
-  // evaluated by the second particle's block, before its own pairs, and leaves the first
-  // particle's share in a slot that the first's block adds after its own pairs: every
-  // particle thus still sums its pairs in ascending pair order.
+  // evaluated by both blocks, as LAMMPS does with newton off for ghost pairs: the second's
+  // block first (for the second particle only, its history copy in a slot), the first's among
+  // its pairs (for the first only, its history copy in the list). Both evaluate the same
+  // values in the same way, so the copies stay bit-identical, no result crosses between
+  // threads, and every particle sums its pairs in ascending pair order.
   // One split serves every pass of a step (integration, both phases), so that a particle's
   // data stay in one core's cache from step to step.
   struct PairPartition {
@@ -223,30 +225,25 @@ class World {
     // those of block b are [near_container_begin[b], [b + 1]).
     std::vector<std::uint32_t> near_container;
     std::vector<std::uint32_t> near_container_begin;
-    std::vector<std::uint32_t> first_offset;      // pairs of first particle i: [i], [i + 1])
-    std::vector<std::uint32_t> cross_begin;       // first cross pair of particle i (as first)
-    std::vector<std::uint32_t> cross_slot_begin;  // its slot in the cross arrays below
-    using Ranges = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+    std::vector<std::uint32_t> first_offset;  // pairs of first particle i: [i], [i + 1])
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> incoming;  // (pair, slot)
-    std::vector<Ranges> own;  // per block: [begin, end) of its pairs that are not cross pairs
-    // Per cross pair, in ascending pair order: its tangential history while the step runs
-    // (copied back into the list by the first particle's block) and its results.
+    // Per cross pair, in ascending pair order: the second particle's copy of its tangential
+    // history (the first's is in the list).
     std::vector<Vec3> cross_history_m;
-    std::vector<Vec3> cross_force_on_second_N;
-    std::vector<Vec3> cross_torque_on_first_N_m;
-    // The pairs the force pass visits, per block (own pairs, incoming (pair, slot)): those
+    // The pairs the force pass visits, per block: those whose first particle it owns (its own
+    // and its outgoing cross pairs), and its incoming cross pairs as (pair, slot); those
     // within the active skin of their range when filtered, in ascending pair order. Refiltered
     // after every list build and when a particle has moved 0.45 active skins since the last
     // filtering, so no pair left out can come into range before the next: the forces are those
     // of the whole list, bit for bit.
-    std::vector<std::vector<std::uint32_t>> active_own;
+    std::vector<std::vector<std::uint32_t>> active_pairs;
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> active_incoming;
     std::vector<Vec3> position_at_filter_m;
     bool filter_pending = true;
-    // Ghosts: the first particles of cross pairs, packed by their own block at the start of
-    // each force pass (ghost_particle ascending, block b's are [ghost_begin[b], [b + 1])), so
-    // that the evaluating block reads them as one contiguous run instead of scattered lines
-    // another core has just written.
+    // Ghosts: the particles of cross pairs, packed by their own block at the start of each
+    // force pass (ghost_particle ascending, block b's are [ghost_begin[b], [b + 1])), so that
+    // the other block reads them as one contiguous run instead of scattered lines another
+    // core has just written.
     struct Ghost {
       Vec3 position_m, velocity_m_per_s, angular_velocity_rad_per_s;
       double radius_m;
@@ -254,7 +251,7 @@ class World {
     std::vector<Ghost> ghost;
     std::vector<std::uint32_t> ghost_particle;
     std::vector<std::uint32_t> ghost_begin;
-    std::vector<std::uint32_t> ghost_of_slot;  // per cross pair slot
+    std::vector<std::uint32_t> ghost_of_particle;  // per particle, ~0 for none
     // Balancing: each particle's relative cost per unit of the work model, corrected from the
     // blocks' measured busy times (rebalance_blocks); not state, results do not depend on it.
     std::vector<double> cost_rate;
