@@ -513,11 +513,15 @@ void World::partition_pairs() {
   p.ghost_of_particle = std::move(ghost_index);
   p.ghost.resize(p.ghost_particle.size());
   p.ghost_begin.resize(blocks + 1);
-  p.near_container_begin.resize(blocks + 1);
   for (std::size_t b = 0; b <= blocks; ++b) {
     p.ghost_begin[b] = static_cast<std::uint32_t>(
         std::lower_bound(p.ghost_particle.begin(), p.ghost_particle.end(), p.block_begin[b]) -
         p.ghost_particle.begin());
+  }
+  for (std::size_t b = 0; b < blocks; ++b)
+    pack_ghosts(b);
+  p.near_container_begin.resize(blocks + 1);
+  for (std::size_t b = 0; b <= blocks; ++b) {
     p.near_container_begin[b] = static_cast<std::uint32_t>(
         std::lower_bound(p.near_container.begin(), p.near_container.end(), p.block_begin[b]) -
         p.near_container.begin());
@@ -526,6 +530,16 @@ void World::partition_pairs() {
   p.active_incoming.resize(blocks);
   p.position_at_filter_m.resize(n);
   p.filter_pending = true;
+}
+
+void World::pack_ghosts(std::size_t block) {
+  PairPartition& p = partition_;
+  const State& s = state_;
+  for (std::uint32_t g = p.ghost_begin[block]; g < p.ghost_begin[block + 1]; ++g) {
+    const std::uint32_t i = p.ghost_particle[g];
+    p.ghost[g] = {s.position_m[i], s.velocity_m_per_s[i], s.angular_velocity_rad_per_s[i],
+                  model_.radius_m[i]};
+  }
 }
 
 void World::set_thread_cost_rates(std::vector<double> rate_per_particle) {
@@ -880,24 +894,12 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     phase_one(0);
     phase_two(0);
   } else {
-    // Each block's ghosts come from the state as it is now, packed by the block itself.
-    const auto pack_ghosts = [&](std::size_t b) {
-      for (std::uint32_t ghost = part.ghost_begin[b]; ghost < part.ghost_begin[b + 1]; ++ghost) {
-        const std::uint32_t i = part.ghost_particle[ghost];
-        part.ghost[ghost] = {x[i], v[i], w[i], m.radius_m[i]};
-      }
-    };
+    // The ghosts hold the state as it is now: each block packed its own after its drift (step)
+    // or the split did (partition_pairs). Each block reads only its own particles and them.
 #pragma omp parallel num_threads(static_cast <int>(blocks))
     {
       const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
       const std::size_t team = static_cast<std::size_t>(omp_get_num_threads());
-      for (std::size_t b = t; b < blocks; b += team) {
-        const double start_s = omp_get_wtime();
-        pack_ghosts(b);
-        part.busy[b].seconds += omp_get_wtime() - start_s;
-      }
-#pragma omp barrier
-      // From here on each block reads only its own particles and the ghosts.
       for (std::size_t b = t; b < blocks; b += team) {
         const double start_s = omp_get_wtime();
         phase_one(b);
@@ -971,6 +973,7 @@ void World::step() {
         const double start_s = omp_get_wtime();
         const auto [moved_b, moved_active_b] =
             integrate(part.block_begin[b], part.block_begin[b + 1]);
+        pack_ghosts(b);
         moved = moved || moved_b;
         moved_active = moved_active || moved_active_b;
         part.busy[b].seconds += omp_get_wtime() - start_s;
@@ -980,6 +983,8 @@ void World::step() {
     const auto [moved_all, moved_active_all] = integrate(0, static_cast<std::uint32_t>(n));
     moved = moved_all;
     moved_active = moved_active_all;
+    for (std::size_t b = 0; b + 1 < part.ghost_begin.size(); ++b)
+      pack_ghosts(b);
   }
   for (std::size_t b = 0; b < s.bodies.size(); ++b) {
     BodyState& bs = s.bodies[b];

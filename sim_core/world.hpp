@@ -200,6 +200,8 @@ class World {
   // times the measured cost rates; the neighbour list must hold every pair's history (as it
   // does between steps).
   void partition_pairs();
+  // Copies block's ghost particles from the state (after its drift, and at every split).
+  void pack_ghosts(std::size_t block);
   // Every kRebalanceWindowSteps steps on several threads: when the blocks' busy times differ
   // by more than kRebalanceThreshold, corrects the cost rates by them and splits again.
   void rebalance_blocks();
