@@ -34,7 +34,8 @@ Commands:
         --out DIR writes result.json, history.csv, procedure.json and checkpoints (at each
         phase's end and every 10 min); Ctrl-C saves one and --resume DIR continues it.
         --hold-until T then lets the specimen rest to T s simulated and reports whether it
-        stays at rest (also on a finished run's --resume). See docs/virtual-tests.md, docs/moisture.md, docs/accuracy.md.
+        stays at rest (also on a finished run's --resume). See docs/virtual-tests.md,
+        docs/moisture.md, docs/accuracy.md.
   study accuracy --test lwd|dcp [--preset quick|standard|report | --scene FILE]
         [--ladder quick|step|settle|size|history|ci] [--seeds N] [--out DIR] [--json]
         One test at a ladder of numerical settings against the finest, beside the seed

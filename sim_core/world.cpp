@@ -376,6 +376,35 @@ void World::prepare_pair_pass() {
       },
       m.scene.moisture);
 
+  // Particles within a skin of the floor or the cylinder. The others cannot reach either before
+  // the next build (it comes before any particle has moved half a skin), so the force pass
+  // visits only these for the container; the others' container histories are cleared here, as
+  // that pass would clear them for a particle out of contact.
+  // (From where the list was built: every position before the next build lies within half a
+  // skin of it, so a particle judged far stays more than half a skin from both.)
+  PairPartition& p = partition_;
+  const std::size_t n = m.radius_m.size();
+  const ContainerDef& box = m.scene.container;
+  const auto& x = nl.position_at_build_m.size() == n ? nl.position_at_build_m : state_.position_m;
+  p.walls_near.assign(n, 0);
+  p.near_container.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = m.radius_m[i] + m.skin_m;
+    const double dx = x[i].x - box.center_x_m, dy = x[i].y - box.center_y_m;
+    const bool near_floor = box.has_floor && x[i].z - box.floor_z_m < r;
+    const bool near_cylinder =
+        box.has_cylinder &&
+        !(box.cylinder_radius_m - r > 0.0 &&
+          dx * dx + dy * dy < (box.cylinder_radius_m - r) * (box.cylinder_radius_m - r));
+    p.walls_near[i] = static_cast<std::uint8_t>((near_floor ? 1 : 0) + (near_cylinder ? 1 : 0));
+    if (p.walls_near[i] > 0) {
+      p.near_container.push_back(static_cast<std::uint32_t>(i));
+    } else {
+      state_.floor_tangential_overlap_m[i] = Vec3{};
+      state_.cylinder_tangential_overlap_m[i] = Vec3{};
+    }
+  }
+
   partition_pairs();
 }
 
@@ -393,33 +422,6 @@ void World::partition_pairs() {
     p.first_offset[i + 1] += p.first_offset[i];
   if (p.cost_rate.size() != n)
     p.cost_rate.assign(n, 1.0);
-
-  // Particles within a skin of the floor or the cylinder. The others cannot reach either before
-  // the next build (it comes before any particle has moved half a skin), so the force pass
-  // visits only these for the container; the others' container histories are cleared here, as
-  // that pass would clear them for a particle out of contact.
-  // (From where the list was built: every position before the next build lies within half a
-  // skin of it, so a particle judged far stays more than half a skin from both.)
-  const ContainerDef& box = m.scene.container;
-  const auto& x = nl.position_at_build_m.size() == n ? nl.position_at_build_m : state_.position_m;
-  std::vector<int> walls_near(n, 0);
-  p.near_container.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double r = m.radius_m[i] + m.skin_m;
-    const double dx = x[i].x - box.center_x_m, dy = x[i].y - box.center_y_m;
-    const bool near_floor = box.has_floor && x[i].z - box.floor_z_m < r;
-    const bool near_cylinder =
-        box.has_cylinder &&
-        !(box.cylinder_radius_m - r > 0.0 &&
-          dx * dx + dy * dy < (box.cylinder_radius_m - r) * (box.cylinder_radius_m - r));
-    walls_near[i] = (near_floor ? 1 : 0) + (near_cylinder ? 1 : 0);
-    if (walls_near[i] > 0) {
-      p.near_container.push_back(static_cast<std::uint32_t>(i));
-    } else {
-      state_.floor_tangential_overlap_m[i] = Vec3{};
-      state_.cylinder_tangential_overlap_m[i] = Vec3{};
-    }
-  }
 
   // Blocks of consecutive particles with about equal work, one split for every pass. The work
   // model, in units of one pair: per particle one unit (integration, gravity), a pair in full
@@ -454,7 +456,7 @@ void World::partition_pairs() {
             ? 1.0
             : 0.05;
   }
-  const auto particle_cost = [&](std::size_t i) { return 1.0 + 0.5 * walls_near[i]; };
+  const auto particle_cost = [&](std::size_t i) { return 1.0 + 0.5 * p.walls_near[i]; };
   for (std::size_t i = 0; i < n; ++i)
     cost[i] = particle_cost(i);
   for (std::size_t k = 0; k < pairs; ++k)
@@ -841,7 +843,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     const std::uint32_t block_end = part.block_begin[b + 1];
     if (filter)
       filter_pairs(b);
-    for (std::uint32_t i = part.block_begin[b]; i < part.block_begin[b + 1]; ++i) {
+    for (std::uint32_t i = part.block_begin[b]; i < block_end; ++i) {
       s.force_N[i] = m.mass_kg[i] * g;
       s.torque_N_m[i] = Vec3{};
     }
@@ -948,8 +950,6 @@ void World::step() {
   // In the force pass's blocks, so that each thread moves the particles whose forces it sums.
   PairPartition& part = partition_;
   const std::size_t blocks = part.busy.size();
-  const bool in_blocks = blocks > 1 && part.block_begin.size() == blocks + 1 &&
-                         part.block_begin.back() == static_cast<std::uint32_t>(n);
   const auto integrate = [&](std::uint32_t begin, std::uint32_t end) {
     bool moved_here = false, moved_active_here = false;
     for (std::uint32_t i = begin; i < end; ++i) {
@@ -964,7 +964,7 @@ void World::step() {
     }
     return std::pair{moved_here, moved_active_here};
   };
-  if (in_blocks) {
+  if (blocks > 1) {
 #pragma omp parallel reduction(|| : moved, moved_active) num_threads(static_cast <int>(blocks))
     {
       const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
@@ -983,8 +983,6 @@ void World::step() {
     const auto [moved_all, moved_active_all] = integrate(0, static_cast<std::uint32_t>(n));
     moved = moved_all;
     moved_active = moved_active_all;
-    for (std::size_t b = 0; b + 1 < part.ghost_begin.size(); ++b)
-      pack_ghosts(b);
   }
   for (std::size_t b = 0; b < s.bodies.size(); ++b) {
     BodyState& bs = s.bodies[b];

@@ -193,8 +193,8 @@ class World {
   template <class Moisture>
   void compute_forces_with(const Moisture& law, bool second_half_kick);
   void rebuild_neighbors();
-  // Derives from a new neighbour list what the pair pass needs: the per-pair coefficients and
-  // the split of the work among threads.
+  // Derives from a new neighbour list what the pair pass needs: the per-pair coefficients, the
+  // particles near the container and the split of the work among threads.
   void prepare_pair_pass();
   // Splits the particles and their pairs into one block per thread, balanced by the work model
   // times the measured cost rates; the neighbour list must hold every pair's history (as it
@@ -224,8 +224,10 @@ class World {
   struct PairPartition {
     std::vector<std::uint32_t> block_begin;
     // Particles within a skin of the floor or the cylinder when the list was built, ascending;
-    // those of block b are [near_container_begin[b], [b + 1]).
+    // those of block b are [near_container_begin[b], [b + 1]). walls_near: how many of the two
+    // each particle was near (a term of the split's work model).
     std::vector<std::uint32_t> near_container;
+    std::vector<std::uint8_t> walls_near;
     std::vector<std::uint32_t> near_container_begin;
     std::vector<std::uint32_t> first_offset;  // pairs of first particle i: [i], [i + 1])
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> incoming;  // (pair, slot)
@@ -242,10 +244,10 @@ class World {
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> active_incoming;
     std::vector<Vec3> position_at_filter_m;
     bool filter_pending = true;
-    // Ghosts: the particles of cross pairs, packed by their own block at the start of each
-    // force pass (ghost_particle ascending, block b's are [ghost_begin[b], [b + 1])), so that
-    // the other block reads them as one contiguous run instead of scattered lines another
-    // core has just written.
+    // Ghosts: the particles of cross pairs, packed by their own block right after its drift
+    // and at every split (ghost_particle ascending, block b's are [ghost_begin[b], [b + 1])),
+    // so that the other block reads them as one contiguous run instead of scattered lines
+    // another core has just written.
     struct Ghost {
       Vec3 position_m, velocity_m_per_s, angular_velocity_rad_per_s;
       double radius_m;
