@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Park an unfinished `wetbase lwd|dcp --out DIR` run in the repository, so that a later session
+# (which may start on a new machine without DIR) can resume it. Stop the run first (SIGINT
+# writes a checkpoint), then: bench/park-run.sh DIR. It copies the definition, the progress,
+# the history and the checkpoint the progress names, each gzipped, to bench/results/parked/NAME/.
+# Resume: bench/park-run.sh --unpark NAME DIR, then wetbase lwd|dcp --resume DIR.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+parked=bench/results/parked
+if [[ ${1:-} == --unpark ]]; then
+  name=$2 dir=$3
+  mkdir -p "$dir"
+  for f in procedure.json progress.json history.csv; do gunzip -c "$parked/$name/$f.gz" >"$dir/$f"; done
+  ckpt=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['checkpoint_file'])" "$dir/progress.json")
+  gunzip -c "$parked/$name/$ckpt.gz" >"$dir/$ckpt"
+  echo "unparked $name into $dir; continue with: wetbase lwd|dcp --resume $dir"
+  exit 0
+fi
+dir=${1:?usage: bench/park-run.sh DIR | --unpark NAME DIR}
+name=$(basename "$dir")
+ckpt=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['checkpoint_file'])" "$dir/progress.json")
+mkdir -p "$parked/$name"
+for f in procedure.json progress.json history.csv "$ckpt"; do gzip -9 -c "$dir/$f" >"$parked/$name/$f.gz"; done
+du -sh "$parked/$name"
