@@ -7,18 +7,22 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 parked=bench/results/parked
+run_files=(procedure.json progress.json history.csv)
+checkpoint_of() {  # checkpoint_of PROGRESS.json -> the checkpoint file it names
+  python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['checkpoint_file'])" "$1"
+}
 if [[ ${1:-} == --unpark ]]; then
-  name=$2 dir=$3
+  name=${2:?usage: bench/park-run.sh --unpark NAME DIR} dir=${3:?usage: bench/park-run.sh --unpark NAME DIR}
   mkdir -p "$dir"
-  for f in procedure.json progress.json history.csv; do gunzip -c "$parked/$name/$f.gz" >"$dir/$f"; done
-  ckpt=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['checkpoint_file'])" "$dir/progress.json")
+  for f in "${run_files[@]}"; do gunzip -c "$parked/$name/$f.gz" >"$dir/$f"; done
+  ckpt=$(checkpoint_of "$dir/progress.json")
   gunzip -c "$parked/$name/$ckpt.gz" >"$dir/$ckpt"
   echo "unparked $name into $dir; continue with: wetbase lwd|dcp --resume $dir"
   exit 0
 fi
 dir=${1:?usage: bench/park-run.sh DIR | --unpark NAME DIR}
 name=$(basename "$dir")
-ckpt=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['checkpoint_file'])" "$dir/progress.json")
+ckpt=$(checkpoint_of "$dir/progress.json")
 mkdir -p "$parked/$name"
-for f in procedure.json progress.json history.csv "$ckpt"; do gzip -9 -c "$dir/$f" >"$parked/$name/$f.gz"; done
+for f in "${run_files[@]}" "$ckpt"; do gzip -9 -c "$dir/$f" >"$parked/$name/$f.gz"; done
 du -sh "$parked/$name"

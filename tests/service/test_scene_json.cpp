@@ -1,8 +1,6 @@
 // Scene JSON: bad input gets an error naming the field and the allowed range, never a crash or
 // a silent default.
 #include <catch2/catch.hpp>
-#include <fstream>
-#include <iterator>
 
 #include "service/scene_json.hpp"
 #include "sim_core/world.hpp"
@@ -177,9 +175,9 @@ TEST_CASE("examples/report-lwd-fast.json is the report LWD with only its step an
   // impacts that end when settled (at least 0.25 s). Everything else must be the preset's, or
   // its comparison with the preset's runs would measure more than those two knobs.
   using wetbase::sim::TestKind;
-  std::ifstream in(std::string(WETBASE_SOURCE_DIR) + "/examples/report-lwd-fast.json");
-  REQUIRE(in.good());
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string text;
+  REQUIRE_NOTHROW(
+      text = read_input_file(std::string(WETBASE_SOURCE_DIR) + "/examples/report-lwd-fast.json"));
   const wetbase::sim::ProcedureDef fast = parse_procedure_spec_text(text, TestKind::kLwd, "quick");
   const wetbase::sim::ProcedureDef preset =
       wetbase::sim::procedure_preset(TestKind::kLwd, "report");
