@@ -20,7 +20,9 @@ target_link_libraries(wetbase_sim_core PUBLIC OpenMP::OpenMP_CXX PRIVATE wetbase
 # No contraction into fused multiply-add: the kernel's AVX2 / AVX-512 versions must round like
 # the portable one (bit-identical results on every machine).
 target_compile_options(wetbase_sim_core PRIVATE -fno-math-errno -ffp-contract=off)
-# The batched kernel computes both sides of its selects (a division or square root whose lane is
-# then discarded); telling the compiler that nothing traps lets it vectorise them. Floating-point
-# exceptions are never enabled in wetbase, and rounding is unchanged.
-set_source_files_properties(contact_batch.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# The batched kernels (contact_batch.cpp; the liquid bridges' gap forces in liquid_bridge.cpp)
+# compute both sides of their selects (a division or square root whose lane is then discarded);
+# telling the compiler that nothing traps lets it vectorise them. Floating-point exceptions are
+# never enabled in wetbase, and rounding is unchanged.
+set_source_files_properties(contact_batch.cpp liquid_bridge.cpp PROPERTIES COMPILE_OPTIONS
+                            -fno-trapping-math)

@@ -1,5 +1,7 @@
 #include "sim_core/contact_batch.hpp"
 
+#include "sim_core/kernel_clones.hpp"
+
 #include <cmath>
 
 namespace wetbase::sim {
@@ -7,13 +9,6 @@ namespace wetbase::sim {
 // Each line mirrors a line of the scalar path (World::compute_forces_with before batching, and
 // hertz_mindlin_contact); keep them in step: tests/sim_core/test_contact_batch.cpp compares
 // the two bit for bit.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(__SANITIZE_ADDRESS__)
-#define WETBASE_KERNEL_CLONES \
-  __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define WETBASE_KERNEL_CLONES
-#endif
 
 WETBASE_KERNEL_CLONES
 void contact_geometry_batch(ContactBatch& b, std::size_t count) {

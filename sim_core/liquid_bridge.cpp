@@ -1,5 +1,6 @@
 #include "sim_core/liquid_bridge.hpp"
 
+#include "sim_core/kernel_clones.hpp"
 #include "sim_core/moisture.hpp"
 
 #include <algorithm>
@@ -186,6 +187,67 @@ double LiquidBridgeTable::force_per_tension_m(double half_separation_m, double r
     value = catmull_rom(f0, f1, f2, f3, tr);
   }
   return value * radius_m;
+}
+
+namespace {
+// LiquidBridgeTable::gap_forces_N over the table's nodes (values: rows of padded_row values,
+// each starting at its node -1). Line for line the arithmetic of force_N, derjaguin_radius_m,
+// locate and force_per_tension_m, with their branches as selects (this file is compiled with
+// -fno-trapping-math, so that both sides may be computed); tests/sim_core/test_liquid_bridge.cpp
+// compares the two bit for bit.
+WETBASE_KERNEL_CLONES
+void gap_forces_batch(const double* values, int separation_nodes, int radius_nodes, int padded_row,
+                      double rupture_half_separation_m, double min_radius_m, double radius_step_m,
+                      double surface_tension_N_per_m, const double* __restrict overlap_m,
+                      const double* __restrict radius_a_m, const double* __restrict radius_b_m,
+                      double* __restrict force_N, std::size_t count) {
+  const double last_separation = static_cast<double>(separation_nodes - 1);
+  const double last_radius = static_cast<double>(radius_nodes - 1);
+  const bool one_size = radius_step_m <= 0.0;
+  for (std::size_t l = 0; l < count; ++l) {
+    const double s = -0.5 * overlap_m[l];
+    const double ra = radius_a_m[l], rb = radius_b_m[l];
+    const double radius = 2.0 * ra * rb / (ra + rb);
+    // locate(), with a NaN sent to node 0 instead of to an index out of the table.
+    double xs = s / rupture_half_separation_m * last_separation;
+    xs = xs > 0.0 ? xs : 0.0;
+    xs = last_separation < xs ? last_separation : xs;
+    const int js = std::min(static_cast<int>(xs), separation_nodes - 2);
+    const double ts = xs - static_cast<double>(js);
+    double xr = (radius - min_radius_m) / radius_step_m;
+    xr = xr > 0.0 ? xr : 0.0;
+    xr = last_radius < xr ? last_radius : xr;
+    const int ir = one_size ? 0 : std::min(static_cast<int>(xr), radius_nodes - 2);
+    const double tr = xr - static_cast<double>(ir);
+    // Node js - 1 of rows ir - 1 .. ir + 2 (clamped to the table), as int offsets so that the
+    // loads become gathers.
+    const int row0 = std::max(ir - 1, 0) * padded_row + js;
+    const int row1 = ir * padded_row + js;
+    const int row2 = (ir + 1) * padded_row + js;
+    const int row3 = std::min(ir + 2, radius_nodes - 1) * padded_row + js;
+    const double a0 =
+        catmull_rom(values[row0], values[row0 + 1], values[row0 + 2], values[row0 + 3], ts);
+    const double f1 =
+        catmull_rom(values[row1], values[row1 + 1], values[row1 + 2], values[row1 + 3], ts);
+    const double f2 =
+        catmull_rom(values[row2], values[row2 + 1], values[row2 + 2], values[row2 + 3], ts);
+    const double a3 =
+        catmull_rom(values[row3], values[row3 + 1], values[row3 + 2], values[row3 + 3], ts);
+    const double f0 = ir > 0 ? a0 : 2.0 * f1 - f2;
+    const double f3 = ir + 2 < radius_nodes ? a3 : 2.0 * f2 - f1;
+    const double value = one_size ? f1 : catmull_rom(f0, f1, f2, f3, tr);
+    force_N[l] = s > rupture_half_separation_m ? 0.0 : surface_tension_N_per_m * (value * radius);
+  }
+}
+}  // namespace
+
+void LiquidBridgeTable::gap_forces_N(double surface_tension_N_per_m, const double* overlap_m,
+                                     const double* radius_a_m, const double* radius_b_m,
+                                     double* force_N, std::size_t count) const {
+  gap_forces_batch(values_.data(), static_cast<int>(kSeparationNodes),
+                   static_cast<int>(kRadiusNodes), static_cast<int>(kPaddedRow),
+                   rupture_half_separation_m_, min_radius_m_, radius_step_m_,
+                   surface_tension_N_per_m, overlap_m, radius_a_m, radius_b_m, force_N, count);
 }
 
 double water_volume_m3(double moisture_fraction, double dry_particle_mass_kg) {

@@ -70,6 +70,15 @@ class LiquidBridgeTable {
   // Derjaguin radius r (clamped to the table's radius range).
   double force_per_tension_m(double half_separation_m, double radius_m) const;
 
+  // Bridge forces (unit: N) at surface tension gamma for lanes [0, count), each a pair with a
+  // gap (overlap_m[l] < 0) between spheres of radii radius_a_m[l] and radius_b_m[l]: bit for
+  // bit gamma * force_per_tension_m(s, R) at s = -overlap / 2 and the Derjaguin radius R, and
+  // 0 beyond rupture, as LiquidBridgeMoisture::force_N. Vectorised (AVX-512 and AVX2 clones),
+  // for the pair pass, which meets about 2.5 such pairs per particle and step.
+  void gap_forces_N(double surface_tension_N_per_m, const double* overlap_m,
+                    const double* radius_a_m, const double* radius_b_m, double* force_N,
+                    std::size_t count) const;
+
  private:
   double volume_m3_, contact_angle_rad_, min_radius_m_, max_radius_m_;
   double rupture_half_separation_m_, radius_step_m_;

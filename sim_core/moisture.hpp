@@ -90,6 +90,11 @@ struct LiquidBridgeMoisture {
     return surface_tension_N_per_m *
            table->force_per_tension_m(0.0, derjaguin_radius_m(radius_a_m, radius_b_m));
   }
+  // force_N of lanes [0, count) that all have a gap (overlap < 0), in one vectorised call.
+  void gap_forces_N(const double* overlap_m, const double* radius_a_m, const double* radius_b_m,
+                    double* force_N, std::size_t count) const {
+    table->gap_forces_N(surface_tension_N_per_m, overlap_m, radius_a_m, radius_b_m, force_N, count);
+  }
   double max_range_m(double) const { return 2.0 * table->rupture_half_separation_m(); }
 };
 

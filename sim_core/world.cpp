@@ -64,10 +64,11 @@ void validate_moisture(const SceneDef& s) {
 }
 
 // Laws whose force on a touching pair is a per-pair constant worth caching at each list build
-// (NeighborList::moisture_contact_force_N).
+// (NeighborList::moisture_contact_force_N), and whose forces across gaps come in batches.
 template <class Law>
-concept CachesContactForce = requires(const Law& law) {
+concept CachesContactForce = requires(const Law& law, const double* in, double* out) {
   law.contact_force_N(1.0, 1.0);
+  law.gap_forces_N(in, in, in, out, std::size_t{0});
 };
 
 // Are the centres of listed pair k closer than r_i + r_j + gap_m (the active-pair filter's
@@ -635,21 +636,24 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       if constexpr (CachesContactForce<Moisture>) {
         // Touching lanes take their pair's cached force (the value force_N would return); the
         // others are listed without a branch, since touching or not is unpredictable, and
-        // evaluated after.
+        // evaluated after in one vectorised call.
         const double* contact_force = nl.moisture_contact_force_N.data();
         static_assert(ContactBatch::kCapacity <= 256, "lane numbers are stored in a byte");
         std::uint8_t gap_lane[ContactBatch::kCapacity];
+        double gap_overlap_m[ContactBatch::kCapacity], gap_radius_first_m[ContactBatch::kCapacity];
+        double gap_radius_second_m[ContactBatch::kCapacity], gap_force_N[ContactBatch::kCapacity];
         std::size_t gaps = 0;
         for (std::size_t l = 0; l < lanes; ++l) {
           batch.moisture_force_N[l] = contact_force[batch.pair[l]];
           gap_lane[gaps] = static_cast<std::uint8_t>(l);
+          gap_overlap_m[gaps] = batch.overlap_m[l];
+          gap_radius_first_m[gaps] = batch.radius_first_m[l];
+          gap_radius_second_m[gaps] = batch.radius_second_m[l];
           gaps += batch.overlap_m[l] >= 0.0 ? 0 : 1;
         }
-        for (std::size_t g = 0; g < gaps; ++g) {
-          const std::size_t l = gap_lane[g];
-          batch.moisture_force_N[l] =
-              law.force_N(batch.overlap_m[l], batch.radius_first_m[l], batch.radius_second_m[l]);
-        }
+        law.gap_forces_N(gap_overlap_m, gap_radius_first_m, gap_radius_second_m, gap_force_N, gaps);
+        for (std::size_t g = 0; g < gaps; ++g)
+          batch.moisture_force_N[gap_lane[g]] = gap_force_N[g];
       } else {
         for (std::size_t l = 0; l < lanes; ++l) {
           batch.moisture_force_N[l] = Moisture::kActive

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "sim_core/liquid_bridge.hpp"
 #include "sim_core/moisture.hpp"
@@ -220,6 +222,42 @@ TEST_CASE("Liquid bridges in the engine pull two spheres with the tabulated forc
   w.mutable_state().position_m[1].x = 0.020 + 1.01 * std::cbrt(volume);
   w.refresh_forces();  // rebuilds the neighbour list for the moved sphere
   CHECK(w.state().force_N[0].x == 0.0);
+}
+
+TEST_CASE("Liquid bridges: the batched gap forces equal force_N bit for bit",
+          "[moisture][bridge]") {
+  // The pair pass evaluates the gap pairs of a batch in one vectorised call (the machine's
+  // widest clone runs here). Random pairs over the whole gap range and past rupture, radii
+  // inside and outside the table's range, and a one-size table, in batches of every length
+  // up to the pair pass's 64 (so that the vector loops' remainders run too).
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (const auto& [r_min, r_max] : {std::pair{0.00315, 0.0121}, std::pair{0.01, 0.01}}) {
+    const LiquidBridgeMoisture law = liquid_bridge_law(7.56, 2e-8, 0.0, r_min, r_max);
+    const double rupture_gap = 2.0 * law.table->rupture_half_separation_m();
+    int compared = 0, beyond_rupture = 0, mismatched = 0;
+    for (std::size_t count = 1; count <= 64; ++count) {
+      std::vector<double> overlap(count), ra(count), rb(count), batched(count, -1.0);
+      for (std::size_t l = 0; l < count; ++l) {
+        overlap[l] = -1.2 * rupture_gap * unit(rng);
+        if (overlap[l] == 0.0)
+          overlap[l] = -1e-9;
+        ra[l] = r_min * (0.8 + 0.4 * unit(rng)) + (r_max - r_min) * unit(rng);
+        rb[l] = r_min * (0.8 + 0.4 * unit(rng)) + (r_max - r_min) * unit(rng);
+      }
+      law.gap_forces_N(overlap.data(), ra.data(), rb.data(), batched.data(), count);
+      for (std::size_t l = 0; l < count; ++l) {
+        const double scalar = law.force_N(overlap[l], ra[l], rb[l]);
+        mismatched += batched[l] == scalar ? 0 : 1;
+        beyond_rupture += scalar == 0.0 ? 1 : 0;
+        ++compared;
+      }
+    }
+    INFO("radii " << r_min << " to " << r_max << ": " << compared << " pairs");
+    CHECK(mismatched == 0);
+    CHECK(beyond_rupture > 0);             // the rupture cut was exercised ...
+    CHECK(beyond_rupture < compared / 4);  // ... and most pairs hold a bridge
+  }
 }
 
 TEST_CASE(
