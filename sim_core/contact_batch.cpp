@@ -3,12 +3,193 @@
 #include "sim_core/kernel_clones.hpp"
 
 #include <cmath>
+#include <cstdint>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace wetbase::sim {
 
 // Each line mirrors a line of the scalar path (World::compute_forces_with before batching, and
 // hertz_mindlin_contact); keep them in step: tests/sim_core/test_contact_batch.cpp compares
 // the two bit for bit.
+
+namespace {
+
+struct PairInputs {
+  const double* position;  // x, y, z of each particle, consecutive (Vec3 arrays)
+  const double* velocity;
+  const double* spin;
+  const double* radius;
+  const double* coefficients;  // k_n, k_t, eta_n, eta_t of each pair (PairCoefficients)
+  const double* history;       // x, y, z of each history slot
+};
+static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(PairCoefficients) == 4 * sizeof(double),
+              "the gathers index Vec3 and PairCoefficients arrays as arrays of doubles");
+
+// Lanes [begin, end).
+void gather_portable(ContactBatch& b, std::size_t begin, std::size_t end, const PairInputs& in) {
+  for (std::size_t l = begin; l < end; ++l) {
+    const std::size_t i = 3 * std::size_t{b.first[l]}, j = 3 * std::size_t{b.second[l]};
+    const std::size_t c = 4 * std::size_t{b.pair[l]}, h = 3 * std::size_t{b.history_slot[l]};
+    b.delta_x[l] = in.position[j] - in.position[i];
+    b.delta_y[l] = in.position[j + 1] - in.position[i + 1];
+    b.delta_z[l] = in.position[j + 2] - in.position[i + 2];
+    b.radius_first_m[l] = in.radius[b.first[l]];
+    b.radius_second_m[l] = in.radius[b.second[l]];
+    double* const first_motion[] = {b.velocity_first_x, b.velocity_first_y, b.velocity_first_z,
+                                    b.spin_first_x,     b.spin_first_y,     b.spin_first_z};
+    double* const second_motion[] = {b.velocity_second_x, b.velocity_second_y, b.velocity_second_z,
+                                     b.spin_second_x,     b.spin_second_y,     b.spin_second_z};
+    for (std::size_t d = 0; d < 3; ++d) {
+      first_motion[d][l] = in.velocity[i + d];
+      second_motion[d][l] = in.velocity[j + d];
+      first_motion[3 + d][l] = in.spin[i + d];
+      second_motion[3 + d][l] = in.spin[j + d];
+    }
+    b.normal_stiffness[l] = in.coefficients[c];
+    b.tangential_stiffness[l] = in.coefficients[c + 1];
+    b.normal_damping[l] = in.coefficients[c + 2];
+    b.tangential_damping[l] = in.coefficients[c + 3];
+    b.history_x[l] = in.history[h];
+    b.history_y[l] = in.history[h + 1];
+    b.history_z[l] = in.history[h + 2];
+  }
+}
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__SANITIZE_ADDRESS__)
+#define WETBASE_GATHER_INTRINSICS 1
+
+// Eight lanes per step; the last step's lanes past count are masked (no load, no store).
+// (Helpers, not lambdas: a lambda would not carry the target and could not hold the
+// intrinsics.)
+__attribute__((target("avx512f,avx512vl"))) inline __m256i lane_index_avx512(const unsigned* a,
+                                                                             std::size_t l,
+                                                                             __mmask8 m,
+                                                                             int scale) {
+  const __m256i index = _mm256_maskz_loadu_epi32(m, reinterpret_cast<const int*>(a + l));
+  return _mm256_mullo_epi32(index, _mm256_set1_epi32(scale));
+}
+__attribute__((target("avx512f,avx512vl"))) inline void gather_avx512_lanes(double* to,
+                                                                            std::size_t l,
+                                                                            __mmask8 m, __m256i at,
+                                                                            const double* base) {
+  _mm512_mask_storeu_pd(to + l, m, _mm512_mask_i32gather_pd(_mm512_setzero_pd(), m, at, base, 8));
+}
+__attribute__((target("avx512f,avx512vl"))) void gather_avx512(ContactBatch& b, std::size_t count,
+                                                               const PairInputs& in) {
+  double* const velocity_first[] = {b.velocity_first_x, b.velocity_first_y, b.velocity_first_z};
+  double* const velocity_second[] = {b.velocity_second_x, b.velocity_second_y, b.velocity_second_z};
+  double* const spin_first[] = {b.spin_first_x, b.spin_first_y, b.spin_first_z};
+  double* const spin_second[] = {b.spin_second_x, b.spin_second_y, b.spin_second_z};
+  double* const history[] = {b.history_x, b.history_y, b.history_z};
+  double* const coefficient[] = {b.normal_stiffness, b.tangential_stiffness, b.normal_damping,
+                                 b.tangential_damping};
+  double* const delta[] = {b.delta_x, b.delta_y, b.delta_z};
+  for (std::size_t l = 0; l < count; l += 8) {
+    const std::size_t left = count - l;
+    const __mmask8 m = left >= 8 ? __mmask8(0xff) : __mmask8((1u << left) - 1u);
+    const __m256i i = lane_index_avx512(b.first, l, m, 1), j = lane_index_avx512(b.second, l, m, 1);
+    const __m256i i3 = lane_index_avx512(b.first, l, m, 3);
+    const __m256i j3 = lane_index_avx512(b.second, l, m, 3);
+    const __m256i c4 = lane_index_avx512(b.pair, l, m, 4);
+    const __m256i h3 = lane_index_avx512(b.history_slot, l, m, 3);
+    const __m512d zero = _mm512_setzero_pd();
+    for (int d = 0; d < 3; ++d) {
+      const __m512d xi = _mm512_mask_i32gather_pd(zero, m, i3, in.position + d, 8);
+      const __m512d xj = _mm512_mask_i32gather_pd(zero, m, j3, in.position + d, 8);
+      _mm512_mask_storeu_pd(delta[d] + l, m, _mm512_sub_pd(xj, xi));
+      gather_avx512_lanes(velocity_first[d], l, m, i3, in.velocity + d);
+      gather_avx512_lanes(velocity_second[d], l, m, j3, in.velocity + d);
+      gather_avx512_lanes(spin_first[d], l, m, i3, in.spin + d);
+      gather_avx512_lanes(spin_second[d], l, m, j3, in.spin + d);
+      gather_avx512_lanes(history[d], l, m, h3, in.history + d);
+    }
+    gather_avx512_lanes(b.radius_first_m, l, m, i, in.radius);
+    gather_avx512_lanes(b.radius_second_m, l, m, j, in.radius);
+    for (int d = 0; d < 4; ++d)
+      gather_avx512_lanes(coefficient[d], l, m, c4, in.coefficients + d);
+  }
+}
+
+// Four lanes per step, the last few by the portable copy.
+__attribute__((target("avx2"))) inline __m128i lane_index_avx2(const unsigned* a, std::size_t l,
+                                                               int scale) {
+  const __m128i index = _mm_loadu_si128(reinterpret_cast<const __m128i*>(a + l));
+  return _mm_mullo_epi32(index, _mm_set1_epi32(scale));
+}
+// The masked form with a zero source: the plain _mm256_i32gather_pd reads an uninitialised
+// register in GCC 12's header (-Wmaybe-uninitialized).
+__attribute__((target("avx2"))) inline __m256d gather_avx2_pd(const double* base, __m128i at) {
+  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, at, all, 8);
+}
+__attribute__((target("avx2"))) inline void gather_avx2_lanes(double* to, std::size_t l, __m128i at,
+                                                              const double* base) {
+  _mm256_storeu_pd(to + l, gather_avx2_pd(base, at));
+}
+__attribute__((target("avx2"))) void gather_avx2(ContactBatch& b, std::size_t count,
+                                                 const PairInputs& in) {
+  double* const velocity_first[] = {b.velocity_first_x, b.velocity_first_y, b.velocity_first_z};
+  double* const velocity_second[] = {b.velocity_second_x, b.velocity_second_y, b.velocity_second_z};
+  double* const spin_first[] = {b.spin_first_x, b.spin_first_y, b.spin_first_z};
+  double* const spin_second[] = {b.spin_second_x, b.spin_second_y, b.spin_second_z};
+  double* const history[] = {b.history_x, b.history_y, b.history_z};
+  double* const coefficient[] = {b.normal_stiffness, b.tangential_stiffness, b.normal_damping,
+                                 b.tangential_damping};
+  double* const delta[] = {b.delta_x, b.delta_y, b.delta_z};
+  const std::size_t whole = count / 4 * 4;
+  for (std::size_t l = 0; l < whole; l += 4) {
+    const __m128i i = lane_index_avx2(b.first, l, 1), j = lane_index_avx2(b.second, l, 1);
+    const __m128i i3 = lane_index_avx2(b.first, l, 3), j3 = lane_index_avx2(b.second, l, 3);
+    const __m128i c4 = lane_index_avx2(b.pair, l, 4);
+    const __m128i h3 = lane_index_avx2(b.history_slot, l, 3);
+    for (int d = 0; d < 3; ++d) {
+      const __m256d xi = gather_avx2_pd(in.position + d, i3);
+      const __m256d xj = gather_avx2_pd(in.position + d, j3);
+      _mm256_storeu_pd(delta[d] + l, _mm256_sub_pd(xj, xi));
+      gather_avx2_lanes(velocity_first[d], l, i3, in.velocity + d);
+      gather_avx2_lanes(velocity_second[d], l, j3, in.velocity + d);
+      gather_avx2_lanes(spin_first[d], l, i3, in.spin + d);
+      gather_avx2_lanes(spin_second[d], l, j3, in.spin + d);
+      gather_avx2_lanes(history[d], l, h3, in.history + d);
+    }
+    gather_avx2_lanes(b.radius_first_m, l, i, in.radius);
+    gather_avx2_lanes(b.radius_second_m, l, j, in.radius);
+    for (int d = 0; d < 4; ++d)
+      gather_avx2_lanes(coefficient[d], l, c4, in.coefficients + d);
+  }
+  gather_portable(b, whole, count, in);
+}
+#endif
+
+}  // namespace
+
+void gather_pair_inputs_batch(ContactBatch& batch, std::size_t count, const Vec3* position_m,
+                              const Vec3* velocity_m_per_s, const Vec3* angular_velocity_rad_per_s,
+                              const double* radius_m, const PairCoefficients* coefficients,
+                              const Vec3* tangential_history_m) {
+  if (count == 0)
+    return;
+  const PairInputs in{&position_m[0].x,
+                      &velocity_m_per_s[0].x,
+                      &angular_velocity_rad_per_s[0].x,
+                      radius_m,
+                      &coefficients[0].normal_stiffness,
+                      &tangential_history_m[0].x};
+#ifdef WETBASE_GATHER_INTRINSICS
+  static const int level = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl")
+                               ? 2
+                           : __builtin_cpu_supports("avx2") ? 1
+                                                            : 0;
+  if (level == 2)
+    return gather_avx512(batch, count, in);
+  if (level == 1)
+    return gather_avx2(batch, count, in);
+#endif
+  gather_portable(batch, 0, count, in);
+}
 
 WETBASE_KERNEL_CLONES
 void contact_geometry_batch(ContactBatch& b, std::size_t count) {

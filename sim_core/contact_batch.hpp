@@ -21,6 +21,8 @@ struct alignas(64) ContactBatch {
   static constexpr std::size_t kCapacity = 64;  // 64 lanes x 48 arrays = 24 KiB, within L1
 
   unsigned pair[kCapacity];  // listed pair index of each lane (where the results go)
+  // Each lane's particles and history slot, for gather_pair_inputs_batch.
+  unsigned first[kCapacity], second[kCapacity], history_slot[kCapacity];
 
   // Gathered inputs (particle i = the pair's first, j = its second).
   double delta_x[kCapacity], delta_y[kCapacity], delta_z[kCapacity];  // x_j - x_i
@@ -74,6 +76,15 @@ struct alignas(64) ContactBatch {
     history_z[l] = history.z;
   }
 };
+
+// Fills the gathered inputs of lanes [0, count) (delta, radii, velocities, spins, coefficients
+// and history) from the arrays, by each lane's first, second, pair and history_slot index: the
+// same values as the pair pass's lane-by-lane copy, loaded with AVX-512 or AVX2 gathers where
+// the machine has them (chosen once at run time), else by the portable copy.
+void gather_pair_inputs_batch(ContactBatch& batch, std::size_t count, const Vec3* position_m,
+                              const Vec3* velocity_m_per_s, const Vec3* angular_velocity_rad_per_s,
+                              const double* radius_m, const PairCoefficients* coefficients,
+                              const Vec3* tangential_history_m);
 
 // Lanes [0, count). Compiled for several instruction sets (SSE2, AVX2, AVX-512), chosen at run
 // time; none contracts into fused multiply-add, so every version rounds as the scalar path.

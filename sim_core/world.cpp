@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <type_traits>
 
 #include <omp.h>
 
@@ -626,12 +627,21 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   // history cleared; every other pair's contribution goes, in the same order, to
   // emit(k, token, force on second, torque on first, torque on second). first_of(i, token) and
   // second_of(j, token) give the particles' positions, velocities, spins and radii.
+  // by_index true (the pairs of a single block, both particles real and the history slot of
+  // pair k at tangential_overlap_m[k]): the lanes keep the pair's indices, and the flush fills
+  // them with gathers instead of the pair-by-pair copy.
   const auto evaluate_pairs = [&](const auto& for_each_pair, ContactBatch& batch,
-                                  const auto& first_of, const auto& second_of, const auto& emit) {
+                                  const auto& first_of, const auto& second_of, const auto& emit,
+                                  auto by_index) {
+    constexpr bool kByIndex = decltype(by_index)::value;
     Vec3* history_of[ContactBatch::kCapacity];
     std::uint32_t token_of[ContactBatch::kCapacity];
     std::size_t lanes = 0;
     const auto flush = [&] {
+      if constexpr (kByIndex) {
+        gather_pair_inputs_batch(batch, lanes, x.data(), v.data(), w.data(), m.radius_m.data(),
+                                 nl.coefficients.data(), nl.tangential_overlap_m.data());
+      }
       contact_geometry_batch(batch, lanes);
       if constexpr (CachesContactForce<Moisture>) {
         // Touching lanes take their pair's cached force (the value force_N would return); the
@@ -680,24 +690,35 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       const Vec3 delta = second.position_m - first.position_m;
       const double dist_sq = norm_sq(delta);
       const double reach = ri + rj + range;
-      const PairCoefficients& c = nl.coefficients[k];
-      const Vec3 history = history_slot;
+      const bool in_range = dist_sq < reach * reach && dist_sq != 0.0;
       batch.pair[lanes] = static_cast<unsigned>(k);
-      batch.delta_x[lanes] = delta.x;
-      batch.delta_y[lanes] = delta.y;
-      batch.delta_z[lanes] = delta.z;
-      batch.radius_first_m[lanes] = ri;
-      batch.radius_second_m[lanes] = rj;
-      batch.set_motion(lanes, first.velocity_m_per_s, first.angular_velocity_rad_per_s,
-                       second.velocity_m_per_s, second.angular_velocity_rad_per_s);
-      batch.set_law_inputs(lanes, c, history);
       history_of[lanes] = &history_slot;
       token_of[lanes] = token;
-      // Written whether in range or not, without a branch (its outcome is unpredictable): a
-      // pair out of range leaves its history cleared and its lane to the next pair; the lanes
-      // in range get their history back from the kernel.
-      history_slot = Vec3{};
-      lanes += (dist_sq < reach * reach && dist_sq != 0.0) ? 1 : 0;
+      if constexpr (kByIndex) {
+        batch.first[lanes] = i;
+        batch.second[lanes] = j;
+        batch.history_slot[lanes] = token;
+        // The flush reads the history of the lanes in range, and they get it back from the
+        // kernel; a pair out of range (rare after the active-pair filter) has it cleared.
+        if (!in_range)
+          history_slot = Vec3{};
+      } else {
+        const PairCoefficients& c = nl.coefficients[k];
+        const Vec3 history = history_slot;
+        batch.delta_x[lanes] = delta.x;
+        batch.delta_y[lanes] = delta.y;
+        batch.delta_z[lanes] = delta.z;
+        batch.radius_first_m[lanes] = ri;
+        batch.radius_second_m[lanes] = rj;
+        batch.set_motion(lanes, first.velocity_m_per_s, first.angular_velocity_rad_per_s,
+                         second.velocity_m_per_s, second.angular_velocity_rad_per_s);
+        batch.set_law_inputs(lanes, c, history);
+        // Written whether in range or not, without a branch (its outcome is unpredictable): a
+        // pair out of range leaves its history cleared and its lane to the next pair; the
+        // lanes in range get their history back from the kernel.
+        history_slot = Vec3{};
+      }
+      lanes += in_range ? 1 : 0;
       if (lanes == ContactBatch::kCapacity)
         flush();
     });
@@ -865,26 +886,34 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
           const std::uint32_t j = nl.second[k];
           s.force_N[j] += on_second;
           s.torque_N_m[j] += torque_second;
-        });
-    // The block's pairs: its own, added to both particles, and its outgoing cross pairs, added
-    // to the first only (the second is a ghost).
-    evaluate_pairs(
-        [&](const auto& visit) {
-          for (std::uint32_t k : part.active_pairs[b])
-            visit(k, nl.tangential_overlap_m[k], k);
         },
-        batches_[b], [&](std::uint32_t i, std::uint32_t) { return particle(i); },
-        [&](std::uint32_t j, std::uint32_t) { return j < block_end ? particle(j) : ghost_of(j); },
-        [&](std::size_t k, std::uint32_t, const Vec3& on_second, const Vec3& torque_first,
-            const Vec3& torque_second) {
-          const std::uint32_t i = nl.first[k], j = nl.second[k];
-          s.force_N[i] -= on_second;
-          s.torque_N_m[i] += torque_first;
-          if (j < block_end) {
-            s.force_N[j] += on_second;
-            s.torque_N_m[j] += torque_second;
-          }
-        });
+        std::false_type{});
+    // The block's pairs: its own, added to both particles, and its outgoing cross pairs, added
+    // to the first only (the second is a ghost). A single block has no ghosts: by index.
+    const auto block_pairs = [&](auto by_index) {
+      evaluate_pairs(
+          [&](const auto& visit) {
+            for (std::uint32_t k : part.active_pairs[b])
+              visit(k, nl.tangential_overlap_m[k], k);
+          },
+          batches_[b], [&](std::uint32_t i, std::uint32_t) { return particle(i); },
+          [&](std::uint32_t j, std::uint32_t) { return j < block_end ? particle(j) : ghost_of(j); },
+          [&](std::size_t k, std::uint32_t, const Vec3& on_second, const Vec3& torque_first,
+              const Vec3& torque_second) {
+            const std::uint32_t i = nl.first[k], j = nl.second[k];
+            s.force_N[i] -= on_second;
+            s.torque_N_m[i] += torque_first;
+            if (j < block_end) {
+              s.force_N[j] += on_second;
+              s.torque_N_m[j] += torque_second;
+            }
+          },
+          by_index);
+    };
+    if (blocks == 1)
+      block_pairs(std::true_type{});
+    else
+      block_pairs(std::false_type{});
   };
   const auto phase_two = [&](std::size_t b) {
     add_surface_contacts(b, batches_[b]);

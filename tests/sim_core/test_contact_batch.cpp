@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 #include <cstring>
 #include <random>
+#include <vector>
 
 #include "sim_core/contact_batch.hpp"
 #include "sim_core/contact_hertz_mindlin.hpp"
@@ -139,6 +140,88 @@ TEST_CASE("batched contact kernels equal the scalar kernel bit for bit", "[conta
   CHECK(gaps > 200);
   CHECK(slipping > 50);
   CHECK(fresh > 50);
+}
+
+TEST_CASE("lanes filled by gathers hold what the pair-by-pair copy writes", "[contact][batch]") {
+  // gather_pair_inputs_batch (AVX-512, AVX2 or portable, whichever this machine runs) against
+  // set_motion / set_law_inputs and the pair pass's delta: every batch length from 1 to the
+  // capacity, so that the masked and the portable tails run, over scattered indices.
+  constexpr std::size_t kParticles = 3000, kPairs = 9000, kSlots = 500;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const auto random_vec = [&] { return Vec3{u(rng), u(rng), u(rng)}; };
+  std::vector<Vec3> x(kParticles), v(kParticles), w(kParticles), history(kSlots);
+  std::vector<double> r(kParticles);
+  std::vector<PairCoefficients> coefficients(kPairs);
+  for (std::size_t p = 0; p < kParticles; ++p) {
+    x[p] = random_vec();
+    v[p] = random_vec();
+    w[p] = random_vec();
+    r[p] = 0.5 + u(rng);
+  }
+  for (auto& c : coefficients)
+    c = {u(rng), u(rng), u(rng), u(rng)};
+  for (auto& h : history)
+    h = random_vec();
+  std::uniform_int_distribution<unsigned> particle(0, kParticles - 1), pair(0, kPairs - 1),
+      slot(0, kSlots - 1);
+  int mismatched = 0, compared = 0;
+  for (std::size_t count = 1; count <= ContactBatch::kCapacity; ++count) {
+    static ContactBatch gathered, copied;
+    for (std::size_t l = 0; l < count; ++l) {
+      const unsigned i = particle(rng), j = particle(rng), k = pair(rng), h = slot(rng);
+      gathered.first[l] = i;
+      gathered.second[l] = j;
+      gathered.pair[l] = k;
+      gathered.history_slot[l] = h;
+      const Vec3 delta = x[j] - x[i];
+      copied.delta_x[l] = delta.x;
+      copied.delta_y[l] = delta.y;
+      copied.delta_z[l] = delta.z;
+      copied.radius_first_m[l] = r[i];
+      copied.radius_second_m[l] = r[j];
+      copied.set_motion(l, v[i], w[i], v[j], w[j]);
+      copied.set_law_inputs(l, coefficients[k], history[h]);
+    }
+    gather_pair_inputs_batch(gathered, count, x.data(), v.data(), w.data(), r.data(),
+                             coefficients.data(), history.data());
+    const auto inputs = [](const ContactBatch& b) {
+      return std::vector<const double*>{b.delta_x,
+                                        b.delta_y,
+                                        b.delta_z,
+                                        b.radius_first_m,
+                                        b.radius_second_m,
+                                        b.velocity_first_x,
+                                        b.velocity_first_y,
+                                        b.velocity_first_z,
+                                        b.velocity_second_x,
+                                        b.velocity_second_y,
+                                        b.velocity_second_z,
+                                        b.spin_first_x,
+                                        b.spin_first_y,
+                                        b.spin_first_z,
+                                        b.spin_second_x,
+                                        b.spin_second_y,
+                                        b.spin_second_z,
+                                        b.normal_stiffness,
+                                        b.tangential_stiffness,
+                                        b.normal_damping,
+                                        b.tangential_damping,
+                                        b.history_x,
+                                        b.history_y,
+                                        b.history_z};
+    };
+    const auto a = inputs(gathered), b = inputs(copied);
+    for (std::size_t f = 0; f < a.size(); ++f) {
+      for (std::size_t l = 0; l < count; ++l) {
+        mismatched += same_bits(a[f][l], b[f][l]) ? 0 : 1;
+        ++compared;
+      }
+    }
+  }
+  INFO(compared << " lane values compared");
+  CHECK(compared == 24 * 64 * 65 / 2);
+  CHECK(mismatched == 0);
 }
 
 TEST_CASE("summed tangential history is not rotated with the contact (DEMP-3D)", "[contact]") {
