@@ -17,37 +17,51 @@ namespace wetbase::sim {
 
 namespace {
 
+static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(PairCoefficients) == 4 * sizeof(double),
+              "the gathers index Vec3 and PairCoefficients arrays as arrays of doubles");
+
+// The arrays as doubles; a ghost record's fields start at these offsets.
 struct PairInputs {
-  const double* position;  // x, y, z of each particle, consecutive (Vec3 arrays)
+  const double* position;
   const double* velocity;
   const double* spin;
   const double* radius;
-  const double* coefficients;  // k_n, k_t, eta_n, eta_t of each pair (PairCoefficients)
-  const double* history;       // x, y, z of each history slot
+  const double* ghost;
+  const double* coefficients;
+  const double* history;
 };
-static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(PairCoefficients) == 4 * sizeof(double),
-              "the gathers index Vec3 and PairCoefficients arrays as arrays of doubles");
+constexpr int kGhostPosition = 0, kGhostVelocity = 3, kGhostSpin = 6, kGhostRadius = 9;
+constexpr int kGhostStride = static_cast<int>(kGhostRecordDoubles);
 
 // Lanes [begin, end).
 void gather_portable(ContactBatch& b, std::size_t begin, std::size_t end, const PairInputs& in) {
   for (std::size_t l = begin; l < end; ++l) {
-    const std::size_t i = 3 * std::size_t{b.first[l]}, j = 3 * std::size_t{b.second[l]};
+    // Position, velocity, spin and radius of the lane's particle p, or of its ghost g.
+    const auto particle = [&](unsigned p, unsigned g) {
+      struct View {
+        const double *position, *velocity, *spin;
+        double radius;
+      };
+      if (in.ghost != nullptr && g != kNoGhost) {  // without records no lane names a ghost
+        const double* record = in.ghost + std::size_t{g} * kGhostRecordDoubles;
+        return View{record + kGhostPosition, record + kGhostVelocity, record + kGhostSpin,
+                    record[kGhostRadius]};
+      }
+      const std::size_t at = 3 * std::size_t{p};
+      return View{in.position + at, in.velocity + at, in.spin + at, in.radius[p]};
+    };
+    const auto first = particle(b.first[l], b.first_ghost[l]);
+    const auto second = particle(b.second[l], b.second_ghost[l]);
     const std::size_t c = 4 * std::size_t{b.pair[l]}, h = 3 * std::size_t{b.history_slot[l]};
-    b.delta_x[l] = in.position[j] - in.position[i];
-    b.delta_y[l] = in.position[j + 1] - in.position[i + 1];
-    b.delta_z[l] = in.position[j + 2] - in.position[i + 2];
-    b.radius_first_m[l] = in.radius[b.first[l]];
-    b.radius_second_m[l] = in.radius[b.second[l]];
-    double* const first_motion[] = {b.velocity_first_x, b.velocity_first_y, b.velocity_first_z,
-                                    b.spin_first_x,     b.spin_first_y,     b.spin_first_z};
-    double* const second_motion[] = {b.velocity_second_x, b.velocity_second_y, b.velocity_second_z,
-                                     b.spin_second_x,     b.spin_second_y,     b.spin_second_z};
-    for (std::size_t d = 0; d < 3; ++d) {
-      first_motion[d][l] = in.velocity[i + d];
-      second_motion[d][l] = in.velocity[j + d];
-      first_motion[3 + d][l] = in.spin[i + d];
-      second_motion[3 + d][l] = in.spin[j + d];
-    }
+    b.delta_x[l] = second.position[0] - first.position[0];
+    b.delta_y[l] = second.position[1] - first.position[1];
+    b.delta_z[l] = second.position[2] - first.position[2];
+    b.radius_first_m[l] = first.radius;
+    b.radius_second_m[l] = second.radius;
+    b.set_motion(l, {first.velocity[0], first.velocity[1], first.velocity[2]},
+                 {first.spin[0], first.spin[1], first.spin[2]},
+                 {second.velocity[0], second.velocity[1], second.velocity[2]},
+                 {second.spin[0], second.spin[1], second.spin[2]});
     b.normal_stiffness[l] = in.coefficients[c];
     b.tangential_stiffness[l] = in.coefficients[c + 1];
     b.normal_damping[l] = in.coefficients[c + 2];
@@ -61,104 +75,188 @@ void gather_portable(ContactBatch& b, std::size_t begin, std::size_t end, const 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__SANITIZE_ADDRESS__)
 #define WETBASE_GATHER_INTRINSICS 1
 
-// Eight lanes per step; the last step's lanes past count are masked (no load, no store).
-// (Helpers, not lambdas: a lambda would not carry the target and could not hold the
-// intrinsics.)
-__attribute__((target("avx512f,avx512vl"))) inline __m256i lane_index_avx512(const unsigned* a,
-                                                                             std::size_t l,
-                                                                             __mmask8 m,
-                                                                             int scale) {
-  const __m256i index = _mm256_maskz_loadu_epi32(m, reinterpret_cast<const int*>(a + l));
+// The lanes' arrays the gathers write, field by field.
+struct LaneFields {
+  double* delta[3];
+  double* velocity_first[3];
+  double* velocity_second[3];
+  double* spin_first[3];
+  double* spin_second[3];
+  double* history[3];
+  double* coefficient[4];
+  explicit LaneFields(ContactBatch& b)
+      : delta{b.delta_x, b.delta_y, b.delta_z},
+        velocity_first{b.velocity_first_x, b.velocity_first_y, b.velocity_first_z},
+        velocity_second{b.velocity_second_x, b.velocity_second_y, b.velocity_second_z},
+        spin_first{b.spin_first_x, b.spin_first_y, b.spin_first_z},
+        spin_second{b.spin_second_x, b.spin_second_y, b.spin_second_z},
+        history{b.history_x, b.history_y, b.history_z},
+        coefficient{b.normal_stiffness, b.tangential_stiffness, b.normal_damping,
+                    b.tangential_damping} {}
+};
+
+// Helpers, not lambdas: a lambda would not carry the target and could not hold the intrinsics.
+#define WETBASE_AVX512 __attribute__((target("avx512f,avx512vl")))
+
+// Eight lanes: indices of the lanes in mask m, times scale.
+WETBASE_AVX512 inline __m256i lane_index_avx512(const unsigned* a, __mmask8 m, int scale) {
+  const __m256i index = _mm256_maskz_loadu_epi32(m, reinterpret_cast<const int*>(a));
   return _mm256_mullo_epi32(index, _mm256_set1_epi32(scale));
 }
-__attribute__((target("avx512f,avx512vl"))) inline void gather_avx512_lanes(double* to,
-                                                                            std::size_t l,
-                                                                            __mmask8 m, __m256i at,
-                                                                            const double* base) {
-  _mm512_mask_storeu_pd(to + l, m, _mm512_mask_i32gather_pd(_mm512_setzero_pd(), m, at, base, 8));
+// One particle of eight lanes: which lanes read their particle, which their ghost record.
+struct Side512 {
+  __mmask8 real, ghost;
+  __m256i index, index3, ghost10;
+};
+template <bool kGhosts>
+WETBASE_AVX512 inline Side512 side_avx512(const unsigned* particle, const unsigned* ghost,
+                                          __mmask8 m) {
+  if constexpr (!kGhosts)
+    return {m, __mmask8(0), lane_index_avx512(particle, m, 1), lane_index_avx512(particle, m, 3),
+            _mm256_setzero_si256()};
+  const __m256i g = _mm256_maskz_loadu_epi32(m, reinterpret_cast<const int*>(ghost));
+  const __mmask8 is_ghost = _mm256_mask_cmpneq_epu32_mask(m, g, _mm256_set1_epi32(-1));
+  return {static_cast<__mmask8>(m & ~is_ghost), is_ghost, lane_index_avx512(particle, m, 1),
+          lane_index_avx512(particle, m, 3),
+          _mm256_mullo_epi32(g, _mm256_set1_epi32(kGhostStride))};
 }
-__attribute__((target("avx512f,avx512vl"))) void gather_avx512(ContactBatch& b, std::size_t count,
-                                                               const PairInputs& in) {
-  double* const velocity_first[] = {b.velocity_first_x, b.velocity_first_y, b.velocity_first_z};
-  double* const velocity_second[] = {b.velocity_second_x, b.velocity_second_y, b.velocity_second_z};
-  double* const spin_first[] = {b.spin_first_x, b.spin_first_y, b.spin_first_z};
-  double* const spin_second[] = {b.spin_second_x, b.spin_second_y, b.spin_second_z};
-  double* const history[] = {b.history_x, b.history_y, b.history_z};
-  double* const coefficient[] = {b.normal_stiffness, b.tangential_stiffness, b.normal_damping,
-                                 b.tangential_damping};
-  double* const delta[] = {b.delta_x, b.delta_y, b.delta_z};
+// A field of one side: from the particles' array (stride 3, or 1 for the radius) or the ghost
+// records; each lane loads from one of them only.
+template <bool kGhosts>
+WETBASE_AVX512 inline __m512d side_field_avx512(const Side512& s, bool stride3, const double* array,
+                                                const double* ghost_field) {
+  __m512d v =
+      _mm512_mask_i32gather_pd(_mm512_setzero_pd(), s.real, stride3 ? s.index3 : s.index, array, 8);
+  if (kGhosts && s.ghost)
+    v = _mm512_mask_i32gather_pd(v, s.ghost, s.ghost10, ghost_field, 8);
+  return v;
+}
+// kGhosts false: no lane names a ghost (one block), so none is looked for.
+template <bool kGhosts>
+WETBASE_AVX512 void gather_avx512(ContactBatch& b, std::size_t count, const PairInputs& in) {
+  const LaneFields f(b);
+  const __m512d zero = _mm512_setzero_pd();
   for (std::size_t l = 0; l < count; l += 8) {
     const std::size_t left = count - l;
     const __mmask8 m = left >= 8 ? __mmask8(0xff) : __mmask8((1u << left) - 1u);
-    const __m256i i = lane_index_avx512(b.first, l, m, 1), j = lane_index_avx512(b.second, l, m, 1);
-    const __m256i i3 = lane_index_avx512(b.first, l, m, 3);
-    const __m256i j3 = lane_index_avx512(b.second, l, m, 3);
-    const __m256i c4 = lane_index_avx512(b.pair, l, m, 4);
-    const __m256i h3 = lane_index_avx512(b.history_slot, l, m, 3);
-    const __m512d zero = _mm512_setzero_pd();
+    const Side512 i = side_avx512<kGhosts>(b.first + l, b.first_ghost + l, m);
+    const Side512 j = side_avx512<kGhosts>(b.second + l, b.second_ghost + l, m);
+    const __m256i c4 = lane_index_avx512(b.pair + l, m, 4);
+    const __m256i h3 = lane_index_avx512(b.history_slot + l, m, 3);
     for (int d = 0; d < 3; ++d) {
-      const __m512d xi = _mm512_mask_i32gather_pd(zero, m, i3, in.position + d, 8);
-      const __m512d xj = _mm512_mask_i32gather_pd(zero, m, j3, in.position + d, 8);
-      _mm512_mask_storeu_pd(delta[d] + l, m, _mm512_sub_pd(xj, xi));
-      gather_avx512_lanes(velocity_first[d], l, m, i3, in.velocity + d);
-      gather_avx512_lanes(velocity_second[d], l, m, j3, in.velocity + d);
-      gather_avx512_lanes(spin_first[d], l, m, i3, in.spin + d);
-      gather_avx512_lanes(spin_second[d], l, m, j3, in.spin + d);
-      gather_avx512_lanes(history[d], l, m, h3, in.history + d);
+      const __m512d xi =
+          side_field_avx512<kGhosts>(i, true, in.position + d, in.ghost + kGhostPosition + d);
+      const __m512d xj =
+          side_field_avx512<kGhosts>(j, true, in.position + d, in.ghost + kGhostPosition + d);
+      _mm512_mask_storeu_pd(f.delta[d] + l, m, _mm512_sub_pd(xj, xi));
+      _mm512_mask_storeu_pd(
+          f.velocity_first[d] + l, m,
+          side_field_avx512<kGhosts>(i, true, in.velocity + d, in.ghost + kGhostVelocity + d));
+      _mm512_mask_storeu_pd(
+          f.velocity_second[d] + l, m,
+          side_field_avx512<kGhosts>(j, true, in.velocity + d, in.ghost + kGhostVelocity + d));
+      _mm512_mask_storeu_pd(
+          f.spin_first[d] + l, m,
+          side_field_avx512<kGhosts>(i, true, in.spin + d, in.ghost + kGhostSpin + d));
+      _mm512_mask_storeu_pd(
+          f.spin_second[d] + l, m,
+          side_field_avx512<kGhosts>(j, true, in.spin + d, in.ghost + kGhostSpin + d));
+      _mm512_mask_storeu_pd(f.history[d] + l, m,
+                            _mm512_mask_i32gather_pd(zero, m, h3, in.history + d, 8));
     }
-    gather_avx512_lanes(b.radius_first_m, l, m, i, in.radius);
-    gather_avx512_lanes(b.radius_second_m, l, m, j, in.radius);
-    for (int d = 0; d < 4; ++d)
-      gather_avx512_lanes(coefficient[d], l, m, c4, in.coefficients + d);
+    _mm512_mask_storeu_pd(b.radius_first_m + l, m,
+                          side_field_avx512<kGhosts>(i, false, in.radius, in.ghost + kGhostRadius));
+    _mm512_mask_storeu_pd(b.radius_second_m + l, m,
+                          side_field_avx512<kGhosts>(j, false, in.radius, in.ghost + kGhostRadius));
+    for (int d = 0; d < 4; ++d) {
+      _mm512_mask_storeu_pd(f.coefficient[d] + l, m,
+                            _mm512_mask_i32gather_pd(zero, m, c4, in.coefficients + d, 8));
+    }
   }
 }
 
-// Four lanes per step, the last few by the portable copy.
-__attribute__((target("avx2"))) inline __m128i lane_index_avx2(const unsigned* a, std::size_t l,
-                                                               int scale) {
-  const __m128i index = _mm_loadu_si128(reinterpret_cast<const __m128i*>(a + l));
+#define WETBASE_AVX2 __attribute__((target("avx2")))
+
+// Four lanes. The masked form with a zero source throughout: the plain _mm256_i32gather_pd
+// reads an uninitialised register in GCC 12's header (-Wmaybe-uninitialized).
+WETBASE_AVX2 inline __m128i lane_index_avx2(const unsigned* a, int scale) {
+  const __m128i index = _mm_loadu_si128(reinterpret_cast<const __m128i*>(a));
   return _mm_mullo_epi32(index, _mm_set1_epi32(scale));
 }
-// The masked form with a zero source: the plain _mm256_i32gather_pd reads an uninitialised
-// register in GCC 12's header (-Wmaybe-uninitialized).
-__attribute__((target("avx2"))) inline __m256d gather_avx2_pd(const double* base, __m128i at) {
+WETBASE_AVX2 inline __m256d gather_avx2_pd(__m256d source, const double* base, __m128i at,
+                                           __m256d mask) {
+  return _mm256_mask_i32gather_pd(source, base, at, mask, 8);
+}
+struct Side2 {
+  __m256d real, ghost;
+  bool any_ghost;
+  __m128i index, index3, ghost10;
+};
+template <bool kGhosts>
+WETBASE_AVX2 inline Side2 side_avx2(const unsigned* particle, const unsigned* ghost) {
+  if constexpr (!kGhosts) {
+    const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+    return {all,
+            _mm256_setzero_pd(),
+            false,
+            lane_index_avx2(particle, 1),
+            lane_index_avx2(particle, 3),
+            _mm_setzero_si128()};
+  }
+  const __m128i g = _mm_loadu_si128(reinterpret_cast<const __m128i*>(ghost));
+  const __m128i not_ghost = _mm_cmpeq_epi32(g, _mm_set1_epi32(-1));
+  const __m128i is_ghost = _mm_xor_si128(not_ghost, _mm_set1_epi32(-1));
+  return {_mm256_castsi256_pd(_mm256_cvtepi32_epi64(not_ghost)),
+          _mm256_castsi256_pd(_mm256_cvtepi32_epi64(is_ghost)),
+          _mm_movemask_epi8(is_ghost) != 0,
+          lane_index_avx2(particle, 1),
+          lane_index_avx2(particle, 3),
+          _mm_mullo_epi32(g, _mm_set1_epi32(kGhostStride))};
+}
+template <bool kGhosts>
+WETBASE_AVX2 inline __m256d side_field_avx2(const Side2& s, bool stride3, const double* array,
+                                            const double* ghost_field) {
+  __m256d v = gather_avx2_pd(_mm256_setzero_pd(), array, stride3 ? s.index3 : s.index, s.real);
+  if (kGhosts && s.any_ghost)
+    v = gather_avx2_pd(v, ghost_field, s.ghost10, s.ghost);
+  return v;
+}
+// Whole groups of four; the last few lanes by the portable copy.
+template <bool kGhosts>
+WETBASE_AVX2 void gather_avx2(ContactBatch& b, std::size_t count, const PairInputs& in) {
+  const LaneFields f(b);
   const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
-  return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, at, all, 8);
-}
-__attribute__((target("avx2"))) inline void gather_avx2_lanes(double* to, std::size_t l, __m128i at,
-                                                              const double* base) {
-  _mm256_storeu_pd(to + l, gather_avx2_pd(base, at));
-}
-__attribute__((target("avx2"))) void gather_avx2(ContactBatch& b, std::size_t count,
-                                                 const PairInputs& in) {
-  double* const velocity_first[] = {b.velocity_first_x, b.velocity_first_y, b.velocity_first_z};
-  double* const velocity_second[] = {b.velocity_second_x, b.velocity_second_y, b.velocity_second_z};
-  double* const spin_first[] = {b.spin_first_x, b.spin_first_y, b.spin_first_z};
-  double* const spin_second[] = {b.spin_second_x, b.spin_second_y, b.spin_second_z};
-  double* const history[] = {b.history_x, b.history_y, b.history_z};
-  double* const coefficient[] = {b.normal_stiffness, b.tangential_stiffness, b.normal_damping,
-                                 b.tangential_damping};
-  double* const delta[] = {b.delta_x, b.delta_y, b.delta_z};
+  const __m256d zero = _mm256_setzero_pd();
   const std::size_t whole = count / 4 * 4;
   for (std::size_t l = 0; l < whole; l += 4) {
-    const __m128i i = lane_index_avx2(b.first, l, 1), j = lane_index_avx2(b.second, l, 1);
-    const __m128i i3 = lane_index_avx2(b.first, l, 3), j3 = lane_index_avx2(b.second, l, 3);
-    const __m128i c4 = lane_index_avx2(b.pair, l, 4);
-    const __m128i h3 = lane_index_avx2(b.history_slot, l, 3);
+    const Side2 i = side_avx2<kGhosts>(b.first + l, b.first_ghost + l);
+    const Side2 j = side_avx2<kGhosts>(b.second + l, b.second_ghost + l);
+    const __m128i c4 = lane_index_avx2(b.pair + l, 4);
+    const __m128i h3 = lane_index_avx2(b.history_slot + l, 3);
     for (int d = 0; d < 3; ++d) {
-      const __m256d xi = gather_avx2_pd(in.position + d, i3);
-      const __m256d xj = gather_avx2_pd(in.position + d, j3);
-      _mm256_storeu_pd(delta[d] + l, _mm256_sub_pd(xj, xi));
-      gather_avx2_lanes(velocity_first[d], l, i3, in.velocity + d);
-      gather_avx2_lanes(velocity_second[d], l, j3, in.velocity + d);
-      gather_avx2_lanes(spin_first[d], l, i3, in.spin + d);
-      gather_avx2_lanes(spin_second[d], l, j3, in.spin + d);
-      gather_avx2_lanes(history[d], l, h3, in.history + d);
+      const __m256d xi =
+          side_field_avx2<kGhosts>(i, true, in.position + d, in.ghost + kGhostPosition + d);
+      const __m256d xj =
+          side_field_avx2<kGhosts>(j, true, in.position + d, in.ghost + kGhostPosition + d);
+      _mm256_storeu_pd(f.delta[d] + l, _mm256_sub_pd(xj, xi));
+      _mm256_storeu_pd(
+          f.velocity_first[d] + l,
+          side_field_avx2<kGhosts>(i, true, in.velocity + d, in.ghost + kGhostVelocity + d));
+      _mm256_storeu_pd(
+          f.velocity_second[d] + l,
+          side_field_avx2<kGhosts>(j, true, in.velocity + d, in.ghost + kGhostVelocity + d));
+      _mm256_storeu_pd(f.spin_first[d] + l,
+                       side_field_avx2<kGhosts>(i, true, in.spin + d, in.ghost + kGhostSpin + d));
+      _mm256_storeu_pd(f.spin_second[d] + l,
+                       side_field_avx2<kGhosts>(j, true, in.spin + d, in.ghost + kGhostSpin + d));
+      _mm256_storeu_pd(f.history[d] + l, gather_avx2_pd(zero, in.history + d, h3, all));
     }
-    gather_avx2_lanes(b.radius_first_m, l, i, in.radius);
-    gather_avx2_lanes(b.radius_second_m, l, j, in.radius);
+    _mm256_storeu_pd(b.radius_first_m + l,
+                     side_field_avx2<kGhosts>(i, false, in.radius, in.ghost + kGhostRadius));
+    _mm256_storeu_pd(b.radius_second_m + l,
+                     side_field_avx2<kGhosts>(j, false, in.radius, in.ghost + kGhostRadius));
     for (int d = 0; d < 4; ++d)
-      gather_avx2_lanes(coefficient[d], l, c4, in.coefficients + d);
+      _mm256_storeu_pd(f.coefficient[d] + l, gather_avx2_pd(zero, in.coefficients + d, c4, all));
   }
   gather_portable(b, whole, count, in);
 }
@@ -166,27 +264,26 @@ __attribute__((target("avx2"))) void gather_avx2(ContactBatch& b, std::size_t co
 
 }  // namespace
 
-void gather_pair_inputs_batch(ContactBatch& batch, std::size_t count, const Vec3* position_m,
-                              const Vec3* velocity_m_per_s, const Vec3* angular_velocity_rad_per_s,
-                              const double* radius_m, const PairCoefficients* coefficients,
-                              const Vec3* tangential_history_m) {
+void gather_pair_inputs_batch(ContactBatch& batch, std::size_t count, const PairSources& from) {
   if (count == 0)
     return;
-  const PairInputs in{&position_m[0].x,
-                      &velocity_m_per_s[0].x,
-                      &angular_velocity_rad_per_s[0].x,
-                      radius_m,
-                      &coefficients[0].normal_stiffness,
-                      &tangential_history_m[0].x};
+  const PairInputs in{&from.position_m[0].x,
+                      &from.velocity_m_per_s[0].x,
+                      &from.angular_velocity_rad_per_s[0].x,
+                      from.radius_m,
+                      from.ghost_records,
+                      &from.coefficients[0].normal_stiffness,
+                      &from.tangential_history_m[0].x};
 #ifdef WETBASE_GATHER_INTRINSICS
   static const int level = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl")
                                ? 2
                            : __builtin_cpu_supports("avx2") ? 1
                                                             : 0;
+  const bool ghosts = from.ghost_records != nullptr;
   if (level == 2)
-    return gather_avx512(batch, count, in);
+    return ghosts ? gather_avx512<true>(batch, count, in) : gather_avx512<false>(batch, count, in);
   if (level == 1)
-    return gather_avx2(batch, count, in);
+    return ghosts ? gather_avx2<true>(batch, count, in) : gather_avx2<false>(batch, count, in);
 #endif
   gather_portable(batch, 0, count, in);
 }

@@ -21,8 +21,10 @@ struct alignas(64) ContactBatch {
   static constexpr std::size_t kCapacity = 64;  // 64 lanes x 48 arrays = 24 KiB, within L1
 
   unsigned pair[kCapacity];  // listed pair index of each lane (where the results go)
-  // Each lane's particles and history slot, for gather_pair_inputs_batch.
+  // Each lane's particles (first, second), the ghost records that stand for them where another
+  // thread owns them (kNoGhost where not), and history slot, for gather_pair_inputs_batch.
   unsigned first[kCapacity], second[kCapacity], history_slot[kCapacity];
+  unsigned first_ghost[kCapacity], second_ghost[kCapacity];
 
   // Gathered inputs (particle i = the pair's first, j = its second).
   double delta_x[kCapacity], delta_y[kCapacity], delta_z[kCapacity];  // x_j - x_i
@@ -77,14 +79,28 @@ struct alignas(64) ContactBatch {
   }
 };
 
+inline constexpr unsigned kNoGhost = ~0u;
+
+// What gather_pair_inputs_batch reads: the particles' arrays; the ghost records, ten doubles
+// each (position, velocity, spin, radius), copies of particles that another thread owns; the
+// pairs' coefficients and the history slots.
+struct PairSources {
+  const Vec3* position_m = nullptr;
+  const Vec3* velocity_m_per_s = nullptr;
+  const Vec3* angular_velocity_rad_per_s = nullptr;
+  const double* radius_m = nullptr;
+  const double* ghost_records = nullptr;  // null: no lane names a ghost (none is looked for)
+  const PairCoefficients* coefficients = nullptr;
+  const Vec3* tangential_history_m = nullptr;
+};
+inline constexpr std::size_t kGhostRecordDoubles = 10;
+
 // Fills the gathered inputs of lanes [0, count) (delta, radii, velocities, spins, coefficients
-// and history) from the arrays, by each lane's first, second, pair and history_slot index: the
-// same values as the pair pass's lane-by-lane copy, loaded with AVX-512 or AVX2 gathers where
-// the machine has them (chosen once at run time), else by the portable copy.
-void gather_pair_inputs_batch(ContactBatch& batch, std::size_t count, const Vec3* position_m,
-                              const Vec3* velocity_m_per_s, const Vec3* angular_velocity_rad_per_s,
-                              const double* radius_m, const PairCoefficients* coefficients,
-                              const Vec3* tangential_history_m);
+// and history) by each lane's first, second (or their ghosts), pair and history_slot index:
+// the same values as a lane-by-lane copy (data only moves; delta is the same subtraction),
+// loaded with AVX-512 or AVX2 gathers where the machine has them (chosen once at run time),
+// else by the portable copy.
+void gather_pair_inputs_batch(ContactBatch& batch, std::size_t count, const PairSources& from);
 
 // Lanes [0, count). Compiled for several instruction sets (SSE2, AVX2, AVX-512), chosen at run
 // time; none contracts into fused multiply-add, so every version rounds as the scalar path.

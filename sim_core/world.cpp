@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <type_traits>
 
@@ -23,14 +24,6 @@ namespace {
 std::string fmt(double v) {
   return format_g(v);
 }
-
-// What the pair gather reads of one particle, from the state's arrays or from a ghost.
-struct ParticleView {
-  const Vec3& position_m;
-  const Vec3& velocity_m_per_s;
-  const Vec3& angular_velocity_rad_per_s;
-  double radius_m;
-};
 
 void require(bool ok, const std::string& field, const std::string& what, double got) {
   if (!ok)
@@ -490,7 +483,6 @@ void World::partition_pairs() {
   p.incoming.assign(blocks, {});
   p.cross_history_m.clear();
   // Every particle of a cross pair is a ghost, packed by its block for the other.
-  constexpr std::uint32_t kNoGhost = ~std::uint32_t{0};
   std::vector<std::uint32_t> ghost_index(n, kNoGhost);  // becomes ghost_of_particle
   std::uint32_t slot = 0;
   for (std::size_t b = 0; b < blocks; ++b) {
@@ -612,36 +604,47 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   const double range = Moisture::kActive ? m.moisture_range_m : 0.0;
 
   PairPartition& part = partition_;
-  const auto particle = [&](std::uint32_t i) {
-    return ParticleView{x[i], v[i], w[i], m.radius_m[i]};
+  static_assert(
+      sizeof(PairPartition::Ghost) == kGhostRecordDoubles * sizeof(double) &&
+          offsetof(PairPartition::Ghost, velocity_m_per_s) == 3 * sizeof(double) &&
+          offsetof(PairPartition::Ghost, angular_velocity_rad_per_s) == 6 * sizeof(double) &&
+          offsetof(PairPartition::Ghost, radius_m) == 9 * sizeof(double),
+      "gather_pair_inputs_batch reads a ghost as ten doubles");
+  // Where the lanes' inputs come from; the history slots are the caller's.
+  const auto sources = [&](const Vec3* history) {
+    return PairSources{
+        x.data(),
+        v.data(),
+        w.data(),
+        m.radius_m.data(),
+        part.incoming.size() > 1 ? reinterpret_cast<const double*>(part.ghost.data()) : nullptr,
+        nl.coefficients.data(),
+        history};
   };
-  const auto ghost_view = [&](std::uint32_t g) {
-    const PairPartition::Ghost& ghost = part.ghost[g];
-    return ParticleView{ghost.position_m, ghost.velocity_m_per_s, ghost.angular_velocity_rad_per_s,
-                        ghost.radius_m};
+  // Position and radius of particle p, or of its ghost g where another block owns it.
+  const auto position_of = [&](std::uint32_t p, std::uint32_t g) -> const Vec3& {
+    return g == kNoGhost ? x[p] : part.ghost[g].position_m;
   };
-  const auto ghost_of = [&](std::uint32_t i) { return ghost_view(part.ghost_of_particle[i]); };
+  const auto radius_of = [&](std::uint32_t p, std::uint32_t g) {
+    return g == kNoGhost ? m.radius_m[p] : part.ghost[g].radius_m;
+  };
 
   // Pairs in batches of the vectorised kernel: for_each_pair(visit) calls visit(k, history,
-  // token) for each pair, in order, with the pair's history slot. A pair out of range gets its
-  // history cleared; every other pair's contribution goes, in the same order, to
-  // emit(k, token, force on second, torque on first, torque on second). first_of(i, token) and
-  // second_of(j, token) give the particles' positions, velocities, spins and radii.
-  // by_index true (the pairs of a single block, both particles real and the history slot of
-  // pair k at tangential_overlap_m[k]): the lanes keep the pair's indices, and the flush fills
-  // them with gathers instead of the pair-by-pair copy.
+  // token) for each pair, in order, with the pair's history slot, which is
+  // from.tangential_history_m[token]. A pair out of range gets its history cleared; every
+  // other pair's contribution goes, in the same order, to emit(k, token, force on second,
+  // torque on first, torque on second). first_ghost(i) and second_ghost(j) name the ghost that
+  // stands for a particle of another block (kNoGhost for the block's own). The lanes keep the
+  // pair's indices, and the flush fills them with gathers (gather_pair_inputs_batch).
   const auto evaluate_pairs = [&](const auto& for_each_pair, ContactBatch& batch,
-                                  const auto& first_of, const auto& second_of, const auto& emit,
-                                  auto by_index) {
-    constexpr bool kByIndex = decltype(by_index)::value;
+                                  const PairSources& from, const auto& first_ghost,
+                                  const auto& second_ghost, const auto& emit, auto with_ghosts) {
+    constexpr bool kGhosts = decltype(with_ghosts)::value;
     Vec3* history_of[ContactBatch::kCapacity];
     std::uint32_t token_of[ContactBatch::kCapacity];
     std::size_t lanes = 0;
     const auto flush = [&] {
-      if constexpr (kByIndex) {
-        gather_pair_inputs_batch(batch, lanes, x.data(), v.data(), w.data(), m.radius_m.data(),
-                                 nl.coefficients.data(), nl.tangential_overlap_m.data());
-      }
+      gather_pair_inputs_batch(batch, lanes, from);
       contact_geometry_batch(batch, lanes);
       if constexpr (CachesContactForce<Moisture>) {
         // Touching lanes take their pair's cached force (the value force_N would return); the
@@ -684,40 +687,25 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     for_each_pair([&](std::size_t k, Vec3& history_slot, std::uint32_t token) {
       const std::uint32_t i = nl.first[k];
       const std::uint32_t j = nl.second[k];
-      const ParticleView first = first_of(i, token);
-      const ParticleView second = second_of(j, token);
-      const double ri = first.radius_m, rj = second.radius_m;
-      const Vec3 delta = second.position_m - first.position_m;
-      const double dist_sq = norm_sq(delta);
+      const std::uint32_t gi = first_ghost(i), gj = second_ghost(j);
+      const double ri = radius_of(i, gi), rj = radius_of(j, gj);
+      const double dist_sq = norm_sq(position_of(j, gj) - position_of(i, gi));
       const double reach = ri + rj + range;
       const bool in_range = dist_sq < reach * reach && dist_sq != 0.0;
       batch.pair[lanes] = static_cast<unsigned>(k);
+      batch.first[lanes] = i;
+      batch.second[lanes] = j;
+      if constexpr (kGhosts) {  // else no lane names a ghost, and none is read
+        batch.first_ghost[lanes] = gi;
+        batch.second_ghost[lanes] = gj;
+      }
+      batch.history_slot[lanes] = token;
       history_of[lanes] = &history_slot;
       token_of[lanes] = token;
-      if constexpr (kByIndex) {
-        batch.first[lanes] = i;
-        batch.second[lanes] = j;
-        batch.history_slot[lanes] = token;
-        // The flush reads the history of the lanes in range, and they get it back from the
-        // kernel; a pair out of range (rare after the active-pair filter) has it cleared.
-        if (!in_range)
-          history_slot = Vec3{};
-      } else {
-        const PairCoefficients& c = nl.coefficients[k];
-        const Vec3 history = history_slot;
-        batch.delta_x[lanes] = delta.x;
-        batch.delta_y[lanes] = delta.y;
-        batch.delta_z[lanes] = delta.z;
-        batch.radius_first_m[lanes] = ri;
-        batch.radius_second_m[lanes] = rj;
-        batch.set_motion(lanes, first.velocity_m_per_s, first.angular_velocity_rad_per_s,
-                         second.velocity_m_per_s, second.angular_velocity_rad_per_s);
-        batch.set_law_inputs(lanes, c, history);
-        // Written whether in range or not, without a branch (its outcome is unpredictable): a
-        // pair out of range leaves its history cleared and its lane to the next pair; the
-        // lanes in range get their history back from the kernel.
+      // The flush reads the history of the lanes in range, and they get it back from the
+      // kernel; a pair out of range (rare after the active-pair filter) has it cleared.
+      if (!in_range)
         history_slot = Vec3{};
-      }
       lanes += in_range ? 1 : 0;
       if (lanes == ContactBatch::kCapacity)
         flush();
@@ -879,25 +867,27 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
           for (const auto& [k, slot] : part.active_incoming[b])
             visit(k, part.cross_history_m[slot], slot);
         },
-        batches_[b], [&](std::uint32_t i, std::uint32_t) { return ghost_of(i); },
-        [&](std::uint32_t j, std::uint32_t) { return particle(j); },
+        batches_[b], sources(part.cross_history_m.data()),
+        [&](std::uint32_t i) { return part.ghost_of_particle[i]; },
+        [](std::uint32_t) { return kNoGhost; },
         [&](std::size_t k, std::uint32_t, const Vec3& on_second, const Vec3&,
             const Vec3& torque_second) {
           const std::uint32_t j = nl.second[k];
           s.force_N[j] += on_second;
           s.torque_N_m[j] += torque_second;
         },
-        std::false_type{});
+        std::true_type{});
     // The block's pairs: its own, added to both particles, and its outgoing cross pairs, added
-    // to the first only (the second is a ghost). A single block has no ghosts: by index.
-    const auto block_pairs = [&](auto by_index) {
+    // to the first only (the second is a ghost). A single block has no ghosts, and the visit
+    // compiled for it looks for none.
+    const auto block_pairs = [&](const auto& second_ghost, auto with_ghosts) {
       evaluate_pairs(
           [&](const auto& visit) {
             for (std::uint32_t k : part.active_pairs[b])
               visit(k, nl.tangential_overlap_m[k], k);
           },
-          batches_[b], [&](std::uint32_t i, std::uint32_t) { return particle(i); },
-          [&](std::uint32_t j, std::uint32_t) { return j < block_end ? particle(j) : ghost_of(j); },
+          batches_[b], sources(nl.tangential_overlap_m.data()),
+          [](std::uint32_t) { return kNoGhost; }, second_ghost,
           [&](std::size_t k, std::uint32_t, const Vec3& on_second, const Vec3& torque_first,
               const Vec3& torque_second) {
             const std::uint32_t i = nl.first[k], j = nl.second[k];
@@ -908,12 +898,14 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
               s.torque_N_m[j] += torque_second;
             }
           },
-          by_index);
+          with_ghosts);
     };
     if (blocks == 1)
-      block_pairs(std::true_type{});
+      block_pairs([](std::uint32_t) { return kNoGhost; }, std::false_type{});
     else
-      block_pairs(std::false_type{});
+      block_pairs(
+          [&](std::uint32_t j) { return j < block_end ? kNoGhost : part.ghost_of_particle[j]; },
+          std::true_type{});
   };
   const auto phase_two = [&](std::size_t b) {
     add_surface_contacts(b, batches_[b]);

@@ -145,13 +145,15 @@ TEST_CASE("batched contact kernels equal the scalar kernel bit for bit", "[conta
 TEST_CASE("lanes filled by gathers hold what the pair-by-pair copy writes", "[contact][batch]") {
   // gather_pair_inputs_batch (AVX-512, AVX2 or portable, whichever this machine runs) against
   // set_motion / set_law_inputs and the pair pass's delta: every batch length from 1 to the
-  // capacity, so that the masked and the portable tails run, over scattered indices.
-  constexpr std::size_t kParticles = 3000, kPairs = 9000, kSlots = 500;
+  // capacity, so that the masked and the portable tails run, over scattered indices, with a
+  // fifth of the particles read from ghost records (first, second, or both, as the cross
+  // pairs of several threads do).
+  constexpr std::size_t kParticles = 3000, kPairs = 9000, kSlots = 500, kGhosts = 200;
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const auto random_vec = [&] { return Vec3{u(rng), u(rng), u(rng)}; };
   std::vector<Vec3> x(kParticles), v(kParticles), w(kParticles), history(kSlots);
-  std::vector<double> r(kParticles);
+  std::vector<double> r(kParticles), ghosts(kGhosts * kGhostRecordDoubles);
   std::vector<PairCoefficients> coefficients(kPairs);
   for (std::size_t p = 0; p < kParticles; ++p) {
     x[p] = random_vec();
@@ -163,64 +165,93 @@ TEST_CASE("lanes filled by gathers hold what the pair-by-pair copy writes", "[co
     c = {u(rng), u(rng), u(rng), u(rng)};
   for (auto& h : history)
     h = random_vec();
+  for (double& g : ghosts)
+    g = u(rng);
+  struct Particle {
+    Vec3 x, v, w;
+    double r;
+  };
+  const auto ghost = [&](unsigned g) {
+    const double* d = &ghosts[g * kGhostRecordDoubles];
+    return Particle{{d[0], d[1], d[2]}, {d[3], d[4], d[5]}, {d[6], d[7], d[8]}, d[9]};
+  };
   std::uniform_int_distribution<unsigned> particle(0, kParticles - 1), pair(0, kPairs - 1),
-      slot(0, kSlots - 1);
-  int mismatched = 0, compared = 0;
-  for (std::size_t count = 1; count <= ContactBatch::kCapacity; ++count) {
-    static ContactBatch gathered, copied;
-    for (std::size_t l = 0; l < count; ++l) {
-      const unsigned i = particle(rng), j = particle(rng), k = pair(rng), h = slot(rng);
-      gathered.first[l] = i;
-      gathered.second[l] = j;
-      gathered.pair[l] = k;
-      gathered.history_slot[l] = h;
-      const Vec3 delta = x[j] - x[i];
-      copied.delta_x[l] = delta.x;
-      copied.delta_y[l] = delta.y;
-      copied.delta_z[l] = delta.z;
-      copied.radius_first_m[l] = r[i];
-      copied.radius_second_m[l] = r[j];
-      copied.set_motion(l, v[i], w[i], v[j], w[j]);
-      copied.set_law_inputs(l, coefficients[k], history[h]);
-    }
-    gather_pair_inputs_batch(gathered, count, x.data(), v.data(), w.data(), r.data(),
-                             coefficients.data(), history.data());
-    const auto inputs = [](const ContactBatch& b) {
-      return std::vector<const double*>{b.delta_x,
-                                        b.delta_y,
-                                        b.delta_z,
-                                        b.radius_first_m,
-                                        b.radius_second_m,
-                                        b.velocity_first_x,
-                                        b.velocity_first_y,
-                                        b.velocity_first_z,
-                                        b.velocity_second_x,
-                                        b.velocity_second_y,
-                                        b.velocity_second_z,
-                                        b.spin_first_x,
-                                        b.spin_first_y,
-                                        b.spin_first_z,
-                                        b.spin_second_x,
-                                        b.spin_second_y,
-                                        b.spin_second_z,
-                                        b.normal_stiffness,
-                                        b.tangential_stiffness,
-                                        b.normal_damping,
-                                        b.tangential_damping,
-                                        b.history_x,
-                                        b.history_y,
-                                        b.history_z};
-    };
-    const auto a = inputs(gathered), b = inputs(copied);
-    for (std::size_t f = 0; f < a.size(); ++f) {
+      slot(0, kSlots - 1), ghost_index(0, kGhosts - 1);
+  std::bernoulli_distribution is_ghost(0.2);
+  int mismatched = 0, compared = 0, ghost_lanes = 0;
+  // Without ghost records (one block) no lane may name a ghost, and none is looked for.
+  for (const bool with_ghosts : {true, false}) {
+    const PairSources from{x.data(),
+                           v.data(),
+                           w.data(),
+                           r.data(),
+                           with_ghosts ? ghosts.data() : nullptr,
+                           coefficients.data(),
+                           history.data()};
+    for (std::size_t count = 1; count <= ContactBatch::kCapacity; ++count) {
+      static ContactBatch gathered, copied;
       for (std::size_t l = 0; l < count; ++l) {
-        mismatched += same_bits(a[f][l], b[f][l]) ? 0 : 1;
-        ++compared;
+        const unsigned i = particle(rng), j = particle(rng), k = pair(rng), h = slot(rng);
+        const unsigned gi = with_ghosts && is_ghost(rng) ? ghost_index(rng) : kNoGhost;
+        const unsigned gj = with_ghosts && is_ghost(rng) ? ghost_index(rng) : kNoGhost;
+        ghost_lanes += (gi != kNoGhost) + (gj != kNoGhost);
+        gathered.first[l] = i;
+        gathered.second[l] = j;
+        // Without records the ghost indices are not read: stale values must not matter.
+        gathered.first_ghost[l] = with_ghosts ? gi : ghost_index(rng);
+        gathered.second_ghost[l] = with_ghosts ? gj : ghost_index(rng);
+        gathered.pair[l] = k;
+        gathered.history_slot[l] = h;
+        const Particle a = gi == kNoGhost ? Particle{x[i], v[i], w[i], r[i]} : ghost(gi);
+        const Particle b = gj == kNoGhost ? Particle{x[j], v[j], w[j], r[j]} : ghost(gj);
+        const Vec3 delta = b.x - a.x;
+        copied.delta_x[l] = delta.x;
+        copied.delta_y[l] = delta.y;
+        copied.delta_z[l] = delta.z;
+        copied.radius_first_m[l] = a.r;
+        copied.radius_second_m[l] = b.r;
+        copied.set_motion(l, a.v, a.w, b.v, b.w);
+        copied.set_law_inputs(l, coefficients[k], history[h]);
+      }
+      gather_pair_inputs_batch(gathered, count, from);
+      const auto inputs = [](const ContactBatch& b) {
+        return std::vector<const double*>{b.delta_x,
+                                          b.delta_y,
+                                          b.delta_z,
+                                          b.radius_first_m,
+                                          b.radius_second_m,
+                                          b.velocity_first_x,
+                                          b.velocity_first_y,
+                                          b.velocity_first_z,
+                                          b.velocity_second_x,
+                                          b.velocity_second_y,
+                                          b.velocity_second_z,
+                                          b.spin_first_x,
+                                          b.spin_first_y,
+                                          b.spin_first_z,
+                                          b.spin_second_x,
+                                          b.spin_second_y,
+                                          b.spin_second_z,
+                                          b.normal_stiffness,
+                                          b.tangential_stiffness,
+                                          b.normal_damping,
+                                          b.tangential_damping,
+                                          b.history_x,
+                                          b.history_y,
+                                          b.history_z};
+      };
+      const auto a = inputs(gathered), b = inputs(copied);
+      for (std::size_t f = 0; f < a.size(); ++f) {
+        for (std::size_t l = 0; l < count; ++l) {
+          mismatched += same_bits(a[f][l], b[f][l]) ? 0 : 1;
+          ++compared;
+        }
       }
     }
   }
-  INFO(compared << " lane values compared");
-  CHECK(compared == 24 * 64 * 65 / 2);
+  INFO(compared << " lane values compared, " << ghost_lanes << " ghost reads");
+  CHECK(compared == 2 * 24 * 64 * 65 / 2);
+  CHECK(ghost_lanes > 400);  // about 0.2 x 2 x 2,080 lanes
   CHECK(mismatched == 0);
 }
 
