@@ -75,25 +75,24 @@ void gather_portable(ContactBatch& b, std::size_t begin, std::size_t end, const 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__SANITIZE_ADDRESS__)
 #define WETBASE_GATHER_INTRINSICS 1
 
-// The lanes' arrays the gathers write, field by field.
+// The lanes' arrays the gathers write, field by field; motion[side][0 velocity, 1 spin][d].
 struct LaneFields {
   double* delta[3];
-  double* velocity_first[3];
-  double* velocity_second[3];
-  double* spin_first[3];
-  double* spin_second[3];
+  double* motion[2][2][3];
   double* history[3];
   double* coefficient[4];
   explicit LaneFields(ContactBatch& b)
       : delta{b.delta_x, b.delta_y, b.delta_z},
-        velocity_first{b.velocity_first_x, b.velocity_first_y, b.velocity_first_z},
-        velocity_second{b.velocity_second_x, b.velocity_second_y, b.velocity_second_z},
-        spin_first{b.spin_first_x, b.spin_first_y, b.spin_first_z},
-        spin_second{b.spin_second_x, b.spin_second_y, b.spin_second_z},
+        motion{{{b.velocity_first_x, b.velocity_first_y, b.velocity_first_z},
+                {b.spin_first_x, b.spin_first_y, b.spin_first_z}},
+               {{b.velocity_second_x, b.velocity_second_y, b.velocity_second_z},
+                {b.spin_second_x, b.spin_second_y, b.spin_second_z}}},
         history{b.history_x, b.history_y, b.history_z},
         coefficient{b.normal_stiffness, b.tangential_stiffness, b.normal_damping,
                     b.tangential_damping} {}
 };
+// Where a ghost record holds the velocity and the spin.
+constexpr int kGhostMotion[2] = {kGhostVelocity, kGhostSpin};
 
 // Helpers, not lambdas: a lambda would not carry the target and could not hold the intrinsics.
 #define WETBASE_AVX512 __attribute__((target("avx512f,avx512vl")))
@@ -149,18 +148,15 @@ WETBASE_AVX512 void gather_avx512(ContactBatch& b, std::size_t count, const Pair
       const __m512d xj =
           side_field_avx512<kGhosts>(j, true, in.position + d, in.ghost + kGhostPosition + d);
       _mm512_mask_storeu_pd(f.delta[d] + l, m, _mm512_sub_pd(xj, xi));
-      _mm512_mask_storeu_pd(
-          f.velocity_first[d] + l, m,
-          side_field_avx512<kGhosts>(i, true, in.velocity + d, in.ghost + kGhostVelocity + d));
-      _mm512_mask_storeu_pd(
-          f.velocity_second[d] + l, m,
-          side_field_avx512<kGhosts>(j, true, in.velocity + d, in.ghost + kGhostVelocity + d));
-      _mm512_mask_storeu_pd(
-          f.spin_first[d] + l, m,
-          side_field_avx512<kGhosts>(i, true, in.spin + d, in.ghost + kGhostSpin + d));
-      _mm512_mask_storeu_pd(
-          f.spin_second[d] + l, m,
-          side_field_avx512<kGhosts>(j, true, in.spin + d, in.ghost + kGhostSpin + d));
+      const double* const motion[2] = {in.velocity, in.spin};
+      const Side512* const side[2] = {&i, &j};
+      for (int p = 0; p < 2; ++p) {
+        for (int q = 0; q < 2; ++q) {
+          _mm512_mask_storeu_pd(f.motion[p][q][d] + l, m,
+                                side_field_avx512<kGhosts>(*side[p], true, motion[q] + d,
+                                                           in.ghost + kGhostMotion[q] + d));
+        }
+      }
       _mm512_mask_storeu_pd(f.history[d] + l, m,
                             _mm512_mask_i32gather_pd(zero, m, h3, in.history + d, 8));
     }
@@ -239,16 +235,15 @@ WETBASE_AVX2 void gather_avx2(ContactBatch& b, std::size_t count, const PairInpu
       const __m256d xj =
           side_field_avx2<kGhosts>(j, true, in.position + d, in.ghost + kGhostPosition + d);
       _mm256_storeu_pd(f.delta[d] + l, _mm256_sub_pd(xj, xi));
-      _mm256_storeu_pd(
-          f.velocity_first[d] + l,
-          side_field_avx2<kGhosts>(i, true, in.velocity + d, in.ghost + kGhostVelocity + d));
-      _mm256_storeu_pd(
-          f.velocity_second[d] + l,
-          side_field_avx2<kGhosts>(j, true, in.velocity + d, in.ghost + kGhostVelocity + d));
-      _mm256_storeu_pd(f.spin_first[d] + l,
-                       side_field_avx2<kGhosts>(i, true, in.spin + d, in.ghost + kGhostSpin + d));
-      _mm256_storeu_pd(f.spin_second[d] + l,
-                       side_field_avx2<kGhosts>(j, true, in.spin + d, in.ghost + kGhostSpin + d));
+      const double* const motion[2] = {in.velocity, in.spin};
+      const Side2* const side[2] = {&i, &j};
+      for (int p = 0; p < 2; ++p) {
+        for (int q = 0; q < 2; ++q) {
+          _mm256_storeu_pd(f.motion[p][q][d] + l,
+                           side_field_avx2<kGhosts>(*side[p], true, motion[q] + d,
+                                                    in.ghost + kGhostMotion[q] + d));
+        }
+      }
       _mm256_storeu_pd(f.history[d] + l, gather_avx2_pd(zero, in.history + d, h3, all));
     }
     _mm256_storeu_pd(b.radius_first_m + l,
