@@ -1,6 +1,12 @@
 #pragma once
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <string>
+#include <system_error>
+#include <vector>
 
 #include "sim_core/scene.hpp"
 #include "sim_core/world.hpp"
@@ -8,6 +14,26 @@
 namespace wetbase::test {
 
 using namespace wetbase::sim;
+
+// A path under the system's temporary directory for a test's files, unique to this test process
+// (two test runs on one machine, say CI beside a developer's, must not share it) and removed,
+// with what it holds, when the process exits.
+inline std::string scratch_path(const std::string& name) {
+  struct Cleanup {
+    std::vector<std::filesystem::path> paths;
+    ~Cleanup() {
+      for (const auto& path : paths) {
+        std::error_code ignored;
+        std::filesystem::remove_all(path, ignored);
+      }
+    }
+  };
+  static Cleanup cleanup;
+  const std::filesystem::path path = std::filesystem::temp_directory_path() /
+                                     ("wetbase-test-" + name + "-" + std::to_string(::getpid()));
+  cleanup.paths.push_back(path);
+  return path.string();
+}
 
 // A scene with no container, no gravity and the given particles: for collision tests.
 inline SceneDef free_space_scene() {

@@ -50,10 +50,6 @@ SceneDef busy_scene(Wetting wetting, int threads) {
   return s;
 }
 
-std::string temp_path(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("wetbase-test-" + name)).string();
-}
-
 }  // namespace
 
 TEST_CASE("identical runs give identical state hashes, on 1 and 2 threads", "[determinism]") {
@@ -106,7 +102,7 @@ TEST_CASE("a restored checkpoint continues bit-identically", "[determinism][chec
   for (Wetting wetting : {Wetting::kDry, Wetting::kSuction, Wetting::kLiquidBridge}) {
     INFO("wetting " << static_cast<int>(wetting));
     const std::string path =
-        temp_path("wetting-" + std::to_string(static_cast<int>(wetting)) + ".ckpt");
+        scratch_path("wetting-" + std::to_string(static_cast<int>(wetting)) + ".ckpt");
     World original(busy_scene(wetting, 2));
     original.run_steps(1500);
     original.save_checkpoint(path);
@@ -122,7 +118,7 @@ TEST_CASE("a restored checkpoint continues bit-identically", "[determinism][chec
 }
 
 TEST_CASE("damaged or mismatched checkpoints are refused with a reason", "[checkpoint]") {
-  const std::string path = temp_path("bad.ckpt");
+  const std::string path = scratch_path("bad.ckpt");
   World w(busy_scene(Wetting::kDry, 1));
   w.run_steps(10);
   w.save_checkpoint(path);

@@ -44,8 +44,7 @@ ProcedureDef tiny_procedure(TestKind kind) {
 }
 
 std::string fresh_dir(const std::string& name) {
-  const std::string dir =
-      (std::filesystem::temp_directory_path() / ("wetbase-test-" + name)).string();
+  const std::string dir = scratch_path(name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
