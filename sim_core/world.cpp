@@ -610,17 +610,6 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
           offsetof(PairPartition::Ghost, angular_velocity_rad_per_s) == 6 * sizeof(double) &&
           offsetof(PairPartition::Ghost, radius_m) == 9 * sizeof(double),
       "gather_pair_inputs_batch reads a ghost as ten doubles");
-  // Where the lanes' inputs come from; the history slots are the caller's.
-  const auto sources = [&](const Vec3* history) {
-    return PairSources{
-        x.data(),
-        v.data(),
-        w.data(),
-        m.radius_m.data(),
-        part.incoming.size() > 1 ? reinterpret_cast<const double*>(part.ghost.data()) : nullptr,
-        nl.coefficients.data(),
-        history};
-  };
   // Position and radius of particle p, or of its ghost g where another block owns it.
   const auto position_of = [&](std::uint32_t p, std::uint32_t g) -> const Vec3& {
     return g == kNoGhost ? x[p] : part.ghost[g].position_m;
@@ -629,19 +618,24 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     return g == kNoGhost ? m.radius_m[p] : part.ghost[g].radius_m;
   };
 
-  // Pairs in batches of the vectorised kernel: for_each_pair(visit) calls visit(k, history,
-  // token) for each pair, in order, with the pair's history slot, which is
-  // from.tangential_history_m[token]. A pair out of range gets its history cleared; every
-  // other pair's contribution goes, in the same order, to emit(k, token, force on second,
-  // torque on first, torque on second). first_ghost(i) and second_ghost(j) name the ghost that
-  // stands for a particle of another block (kNoGhost for the block's own). The lanes keep the
-  // pair's indices, and the flush fills them with gathers (gather_pair_inputs_batch).
-  const auto evaluate_pairs = [&](const auto& for_each_pair, ContactBatch& batch,
-                                  const PairSources& from, const auto& first_ghost,
-                                  const auto& second_ghost, const auto& emit, auto with_ghosts) {
+  // Pairs in batches of the vectorised kernel: for_each_pair(visit) calls visit(k, slot) for
+  // each pair, in order, with the index of the pair's tangential history in `history`. A pair
+  // out of range gets its history cleared; every other pair's contribution goes, in the same
+  // order, to emit(k, force on second, torque on first, torque on second). first_ghost(i) and
+  // second_ghost(j) name the ghost that stands for a particle of another block (kNoGhost for
+  // the block's own); with_ghosts false (one block) compiles the pass without them. The lanes
+  // keep the pair's indices, and the flush fills them with gathers (gather_pair_inputs_batch).
+  const auto evaluate_pairs = [&](const auto& for_each_pair, ContactBatch& batch, Vec3* history,
+                                  const auto& first_ghost, const auto& second_ghost,
+                                  const auto& emit, auto with_ghosts) {
     constexpr bool kGhosts = decltype(with_ghosts)::value;
-    Vec3* history_of[ContactBatch::kCapacity];
-    std::uint32_t token_of[ContactBatch::kCapacity];
+    const PairSources from{x.data(),
+                           v.data(),
+                           w.data(),
+                           m.radius_m.data(),
+                           kGhosts ? reinterpret_cast<const double*>(part.ghost.data()) : nullptr,
+                           nl.coefficients.data(),
+                           history};
     std::size_t lanes = 0;
     const auto flush = [&] {
       gather_pair_inputs_batch(batch, lanes, from);
@@ -677,14 +671,15 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       }
       hertz_mindlin_batch(batch, lanes, mu, dt, rotate_history);
       for (std::size_t l = 0; l < lanes; ++l) {
-        *history_of[l] = {batch.history_x[l], batch.history_y[l], batch.history_z[l]};
-        emit(batch.pair[l], token_of[l], Vec3{batch.force_x[l], batch.force_y[l], batch.force_z[l]},
+        history[batch.history_slot[l]] = {batch.history_x[l], batch.history_y[l],
+                                          batch.history_z[l]};
+        emit(batch.pair[l], Vec3{batch.force_x[l], batch.force_y[l], batch.force_z[l]},
              Vec3{batch.torque_first_x[l], batch.torque_first_y[l], batch.torque_first_z[l]},
              Vec3{batch.torque_second_x[l], batch.torque_second_y[l], batch.torque_second_z[l]});
       }
       lanes = 0;
     };
-    for_each_pair([&](std::size_t k, Vec3& history_slot, std::uint32_t token) {
+    for_each_pair([&](std::uint32_t k, std::uint32_t slot) {
       const std::uint32_t i = nl.first[k];
       const std::uint32_t j = nl.second[k];
       const std::uint32_t gi = first_ghost(i), gj = second_ghost(j);
@@ -692,20 +687,18 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       const double dist_sq = norm_sq(position_of(j, gj) - position_of(i, gi));
       const double reach = ri + rj + range;
       const bool in_range = dist_sq < reach * reach && dist_sq != 0.0;
-      batch.pair[lanes] = static_cast<unsigned>(k);
+      batch.pair[lanes] = k;
       batch.first[lanes] = i;
       batch.second[lanes] = j;
       if constexpr (kGhosts) {  // else no lane names a ghost, and none is read
         batch.first_ghost[lanes] = gi;
         batch.second_ghost[lanes] = gj;
       }
-      batch.history_slot[lanes] = token;
-      history_of[lanes] = &history_slot;
-      token_of[lanes] = token;
+      batch.history_slot[lanes] = slot;
       // The flush reads the history of the lanes in range, and they get it back from the
       // kernel; a pair out of range (rare after the active-pair filter) has it cleared.
       if (!in_range)
-        history_slot = Vec3{};
+        history[slot] = Vec3{};
       lanes += in_range ? 1 : 0;
       if (lanes == ContactBatch::kCapacity)
         flush();
@@ -865,13 +858,12 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     evaluate_pairs(
         [&](const auto& visit) {
           for (const auto& [k, slot] : part.active_incoming[b])
-            visit(k, part.cross_history_m[slot], slot);
+            visit(k, slot);
         },
-        batches_[b], sources(part.cross_history_m.data()),
+        batches_[b], part.cross_history_m.data(),
         [&](std::uint32_t i) { return part.ghost_of_particle[i]; },
         [](std::uint32_t) { return kNoGhost; },
-        [&](std::size_t k, std::uint32_t, const Vec3& on_second, const Vec3&,
-            const Vec3& torque_second) {
+        [&](std::uint32_t k, const Vec3& on_second, const Vec3&, const Vec3& torque_second) {
           const std::uint32_t j = nl.second[k];
           s.force_N[j] += on_second;
           s.torque_N_m[j] += torque_second;
@@ -884,11 +876,11 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       evaluate_pairs(
           [&](const auto& visit) {
             for (std::uint32_t k : part.active_pairs[b])
-              visit(k, nl.tangential_overlap_m[k], k);
+              visit(k, k);
           },
-          batches_[b], sources(nl.tangential_overlap_m.data()),
-          [](std::uint32_t) { return kNoGhost; }, second_ghost,
-          [&](std::size_t k, std::uint32_t, const Vec3& on_second, const Vec3& torque_first,
+          batches_[b], nl.tangential_overlap_m.data(), [](std::uint32_t) { return kNoGhost; },
+          second_ghost,
+          [&](std::uint32_t k, const Vec3& on_second, const Vec3& torque_first,
               const Vec3& torque_second) {
             const std::uint32_t i = nl.first[k], j = nl.second[k];
             s.force_N[i] -= on_second;
