@@ -33,7 +33,8 @@ struct PairInputs {
 constexpr int kGhostPosition = 0, kGhostVelocity = 3, kGhostSpin = 6, kGhostRadius = 9;
 constexpr int kGhostStride = static_cast<int>(kGhostRecordDoubles);
 
-// Lanes [begin, end).
+// Lanes [begin, end); kMotion false: delta and the radii alone.
+template <bool kMotion>
 void gather_portable(ContactBatch& b, std::size_t begin, std::size_t end, const PairInputs& in) {
   for (std::size_t l = begin; l < end; ++l) {
     // Position, velocity, spin and radius of the lane's particle p, or of its ghost g.
@@ -52,12 +53,14 @@ void gather_portable(ContactBatch& b, std::size_t begin, std::size_t end, const 
     };
     const auto first = particle(b.first[l], b.first_ghost[l]);
     const auto second = particle(b.second[l], b.second_ghost[l]);
-    const std::size_t c = 4 * std::size_t{b.pair[l]}, h = 3 * std::size_t{b.history_slot[l]};
     b.delta_x[l] = second.position[0] - first.position[0];
     b.delta_y[l] = second.position[1] - first.position[1];
     b.delta_z[l] = second.position[2] - first.position[2];
     b.radius_first_m[l] = first.radius;
     b.radius_second_m[l] = second.radius;
+    if constexpr (!kMotion)
+      continue;
+    const std::size_t c = 4 * std::size_t{b.pair[l]}, h = 3 * std::size_t{b.history_slot[l]};
     b.set_motion(l, {first.velocity[0], first.velocity[1], first.velocity[2]},
                  {first.spin[0], first.spin[1], first.spin[2]},
                  {second.velocity[0], second.velocity[1], second.velocity[2]},
@@ -130,8 +133,9 @@ WETBASE_AVX512 inline __m512d side_field_avx512(const Side512& s, bool stride3, 
     v = _mm512_mask_i32gather_pd(v, s.ghost, s.ghost10, ghost_field, 8);
   return v;
 }
-// kGhosts false: no lane names a ghost (one block), so none is looked for.
-template <bool kGhosts>
+// kGhosts false: no lane names a ghost (one block), so none is looked for. kMotion false:
+// delta and the radii alone.
+template <bool kGhosts, bool kMotion>
 WETBASE_AVX512 void gather_avx512(ContactBatch& b, std::size_t count, const PairInputs& in) {
   const LaneFields f(b);
   const __m512d zero = _mm512_setzero_pd();
@@ -148,6 +152,8 @@ WETBASE_AVX512 void gather_avx512(ContactBatch& b, std::size_t count, const Pair
       const __m512d xj =
           side_field_avx512<kGhosts>(j, true, in.position + d, in.ghost + kGhostPosition + d);
       _mm512_mask_storeu_pd(f.delta[d] + l, m, _mm512_sub_pd(xj, xi));
+      if constexpr (!kMotion)
+        continue;
       const double* const motion[2] = {in.velocity, in.spin};
       const Side512* const side[2] = {&i, &j};
       for (int p = 0; p < 2; ++p) {
@@ -164,6 +170,8 @@ WETBASE_AVX512 void gather_avx512(ContactBatch& b, std::size_t count, const Pair
                           side_field_avx512<kGhosts>(i, false, in.radius, in.ghost + kGhostRadius));
     _mm512_mask_storeu_pd(b.radius_second_m + l, m,
                           side_field_avx512<kGhosts>(j, false, in.radius, in.ghost + kGhostRadius));
+    if constexpr (!kMotion)
+      continue;
     for (int d = 0; d < 4; ++d) {
       _mm512_mask_storeu_pd(f.coefficient[d] + l, m,
                             _mm512_mask_i32gather_pd(zero, m, c4, in.coefficients + d, 8));
@@ -218,7 +226,7 @@ WETBASE_AVX2 inline __m256d side_field_avx2(const Side2& s, bool stride3, const 
   return v;
 }
 // Whole groups of four; the last few lanes by the portable copy.
-template <bool kGhosts>
+template <bool kGhosts, bool kMotion>
 WETBASE_AVX2 void gather_avx2(ContactBatch& b, std::size_t count, const PairInputs& in) {
   const LaneFields f(b);
   const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
@@ -235,6 +243,8 @@ WETBASE_AVX2 void gather_avx2(ContactBatch& b, std::size_t count, const PairInpu
       const __m256d xj =
           side_field_avx2<kGhosts>(j, true, in.position + d, in.ghost + kGhostPosition + d);
       _mm256_storeu_pd(f.delta[d] + l, _mm256_sub_pd(xj, xi));
+      if constexpr (!kMotion)
+        continue;
       const double* const motion[2] = {in.velocity, in.spin};
       const Side2* const side[2] = {&i, &j};
       for (int p = 0; p < 2; ++p) {
@@ -250,16 +260,17 @@ WETBASE_AVX2 void gather_avx2(ContactBatch& b, std::size_t count, const PairInpu
                      side_field_avx2<kGhosts>(i, false, in.radius, in.ghost + kGhostRadius));
     _mm256_storeu_pd(b.radius_second_m + l,
                      side_field_avx2<kGhosts>(j, false, in.radius, in.ghost + kGhostRadius));
+    if constexpr (!kMotion)
+      continue;
     for (int d = 0; d < 4; ++d)
       _mm256_storeu_pd(f.coefficient[d] + l, gather_avx2_pd(zero, in.coefficients + d, c4, all));
   }
-  gather_portable(b, whole, count, in);
+  gather_portable<kMotion>(b, whole, count, in);
 }
 #endif
 
-}  // namespace
-
-void gather_pair_inputs_batch(ContactBatch& batch, std::size_t count, const PairSources& from) {
+template <bool kMotion>
+void gather_lanes(ContactBatch& batch, std::size_t count, const PairSources& from) {
   if (count == 0)
     return;
   const PairInputs in{&from.position_m[0].x,
@@ -275,12 +286,26 @@ void gather_pair_inputs_batch(ContactBatch& batch, std::size_t count, const Pair
                            : __builtin_cpu_supports("avx2") ? 1
                                                             : 0;
   const bool ghosts = from.ghost_records != nullptr;
-  if (level == 2)
-    return ghosts ? gather_avx512<true>(batch, count, in) : gather_avx512<false>(batch, count, in);
-  if (level == 1)
-    return ghosts ? gather_avx2<true>(batch, count, in) : gather_avx2<false>(batch, count, in);
+  if (level == 2) {
+    return ghosts ? gather_avx512<true, kMotion>(batch, count, in)
+                  : gather_avx512<false, kMotion>(batch, count, in);
+  }
+  if (level == 1) {
+    return ghosts ? gather_avx2<true, kMotion>(batch, count, in)
+                  : gather_avx2<false, kMotion>(batch, count, in);
+  }
 #endif
-  gather_portable(batch, 0, count, in);
+  gather_portable<kMotion>(batch, 0, count, in);
+}
+
+}  // namespace
+
+void gather_pair_inputs_batch(ContactBatch& batch, std::size_t count, const PairSources& from) {
+  gather_lanes<true>(batch, count, from);
+}
+
+void gather_pair_positions_batch(ContactBatch& batch, std::size_t count, const PairSources& from) {
+  gather_lanes<false>(batch, count, from);
 }
 
 WETBASE_KERNEL_CLONES
@@ -314,6 +339,19 @@ void contact_geometry_batch(ContactBatch& b, std::size_t count) {
     b.velocity_y[l] = ay - cy;
     b.velocity_z[l] = az - cz;
     b.normal_spin_rad_per_s[l] = 0.5 * ((wix + wjx) * nx + (wiy + wjy) * ny + (wiz + wjz) * nz);
+  }
+}
+
+WETBASE_KERNEL_CLONES
+void contact_normal_batch(ContactBatch& b, std::size_t count) {
+  for (std::size_t l = 0; l < count; ++l) {  // contact_geometry_batch's first lines
+    const double dx = b.delta_x[l], dy = b.delta_y[l], dz = b.delta_z[l];
+    const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double inv = 1.0 / dist;
+    b.normal_x[l] = inv * dx;
+    b.normal_y[l] = inv * dy;
+    b.normal_z[l] = inv * dz;
+    b.overlap_m[l] = b.radius_first_m[l] + b.radius_second_m[l] - dist;
   }
 }
 

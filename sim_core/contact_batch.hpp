@@ -101,10 +101,17 @@ inline constexpr std::size_t kGhostRecordDoubles = 10;
 // loaded with AVX-512 or AVX2 gathers where the machine has them (chosen once at run time),
 // else by the portable copy.
 void gather_pair_inputs_batch(ContactBatch& batch, std::size_t count, const PairSources& from);
+// The same for delta and the radii alone (what contact_normal_batch reads): the moist pass
+// sorts its lanes into touching and gap lanes with these, and gathers the rest for the touching
+// lanes only.
+void gather_pair_positions_batch(ContactBatch& batch, std::size_t count, const PairSources& from);
 
 // Lanes [0, count). Compiled for several instruction sets (SSE2, AVX2, AVX-512), chosen at run
 // time; none contracts into fused multiply-add, so every version rounds as the scalar path.
 void contact_geometry_batch(ContactBatch& batch, std::size_t count);
+// The normal and the overlap alone, by the same operations as contact_geometry_batch (so the
+// same values): a gap lane's force is the moisture force along the normal.
+void contact_normal_batch(ContactBatch& batch, std::size_t count);
 // rotate_history false: the stored overlap is summed as it is (DEMP-3D), see
 // hertz_mindlin_contact.
 void hertz_mindlin_batch(ContactBatch& batch, std::size_t count, double friction, double dt_s,

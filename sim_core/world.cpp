@@ -625,9 +625,9 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   // second_ghost(j) name the ghost that stands for a particle of another block (kNoGhost for
   // the block's own); with_ghosts false (one block) compiles the pass without them. The lanes
   // keep the pair's indices, and the flush fills them with gathers (gather_pair_inputs_batch).
-  const auto evaluate_pairs = [&](const auto& for_each_pair, ContactBatch& batch, Vec3* history,
-                                  const auto& first_ghost, const auto& second_ghost,
-                                  const auto& emit, auto with_ghosts) {
+  const auto evaluate_pairs = [&](const auto& for_each_pair, ContactBatch& batch,
+                                  ContactBatch& gap_batch, Vec3* history, const auto& first_ghost,
+                                  const auto& second_ghost, const auto& emit, auto with_ghosts) {
     constexpr bool kGhosts = decltype(with_ghosts)::value;
     const PairSources from{x.data(),
                            v.data(),
@@ -636,10 +636,26 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
                            kGhosts ? reinterpret_cast<const double*>(part.ghost.data()) : nullptr,
                            nl.coefficients.data(),
                            history};
-    std::size_t lanes = 0;
+    // Moist laws with a cached contact force: a pair whose spheres are surely apart (beyond
+    // their radii's sum by a relative margin far above the rounding of the distance) gets the
+    // contact law's outcome for a gap, the moisture force along the normal with no torque and
+    // its history cleared; its positions and radii suffice. Those lanes (most of the moist
+    // ones: the bridges reach about a millimetre) go to gap_batch, the others to batch, where
+    // the law decides; the flush emits both in lane order, the order of the sums.
+    constexpr bool kSplitGaps = CachesContactForce<Moisture>;
+    constexpr double kApartMargin = 1.0 + 1e-9;
+    std::size_t lanes = 0, contact_lanes = 0, gap_lanes = 0;
+    bool lane_in_contact_batch[ContactBatch::kCapacity];
+    const auto emit_lane = [&](const ContactBatch& from_batch, std::size_t r) {
+      const ContactBatch& b = from_batch;
+      history[b.history_slot[r]] = {b.history_x[r], b.history_y[r], b.history_z[r]};
+      emit(b.pair[r], Vec3{b.force_x[r], b.force_y[r], b.force_z[r]},
+           Vec3{b.torque_first_x[r], b.torque_first_y[r], b.torque_first_z[r]},
+           Vec3{b.torque_second_x[r], b.torque_second_y[r], b.torque_second_z[r]});
+    };
     const auto flush = [&] {
-      gather_pair_inputs_batch(batch, lanes, from);
-      contact_geometry_batch(batch, lanes);
+      gather_pair_inputs_batch(batch, contact_lanes, from);
+      contact_geometry_batch(batch, contact_lanes);
       if constexpr (CachesContactForce<Moisture>) {
         // Touching lanes take their pair's cached force (the value force_N would return); the
         // others are listed without a branch, since touching or not is unpredictable, and
@@ -650,7 +666,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
         double gap_overlap_m[ContactBatch::kCapacity], gap_radius_first_m[ContactBatch::kCapacity];
         double gap_radius_second_m[ContactBatch::kCapacity], gap_force_N[ContactBatch::kCapacity];
         std::size_t gaps = 0;
-        for (std::size_t l = 0; l < lanes; ++l) {
+        for (std::size_t l = 0; l < contact_lanes; ++l) {
           batch.moisture_force_N[l] = contact_force[batch.pair[l]];
           gap_lane[gaps] = static_cast<std::uint8_t>(l);
           gap_overlap_m[gaps] = batch.overlap_m[l];
@@ -662,22 +678,40 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
         for (std::size_t g = 0; g < gaps; ++g)
           batch.moisture_force_N[gap_lane[g]] = gap_force_N[g];
       } else {
-        for (std::size_t l = 0; l < lanes; ++l) {
+        for (std::size_t l = 0; l < contact_lanes; ++l) {
           batch.moisture_force_N[l] = Moisture::kActive
                                           ? law.force_N(batch.overlap_m[l], batch.radius_first_m[l],
                                                         batch.radius_second_m[l])
                                           : 0.0;
         }
       }
-      hertz_mindlin_batch(batch, lanes, mu, dt, rotate_history);
-      for (std::size_t l = 0; l < lanes; ++l) {
-        history[batch.history_slot[l]] = {batch.history_x[l], batch.history_y[l],
-                                          batch.history_z[l]};
-        emit(batch.pair[l], Vec3{batch.force_x[l], batch.force_y[l], batch.force_z[l]},
-             Vec3{batch.torque_first_x[l], batch.torque_first_y[l], batch.torque_first_z[l]},
-             Vec3{batch.torque_second_x[l], batch.torque_second_y[l], batch.torque_second_z[l]});
+      hertz_mindlin_batch(batch, contact_lanes, mu, dt, rotate_history);
+      if constexpr (kSplitGaps) {
+        ContactBatch& g = gap_batch;
+        gather_pair_positions_batch(g, gap_lanes, from);
+        contact_normal_batch(g, gap_lanes);
+        law.gap_forces_N(g.overlap_m, g.radius_first_m, g.radius_second_m, g.moisture_force_N,
+                         gap_lanes);
+        // hertz_mindlin_batch's outcome for a gap lane. Its torques and history are zero: the
+        // gap batch's arrays for them are zero from its construction, and nothing writes them.
+        for (std::size_t l = 0; l < gap_lanes; ++l) {
+          g.force_x[l] = -g.moisture_force_N[l] * g.normal_x[l];
+          g.force_y[l] = -g.moisture_force_N[l] * g.normal_y[l];
+          g.force_z[l] = -g.moisture_force_N[l] * g.normal_z[l];
+        }
+        // Indexed by the lane's kind rather than chosen by a branch, which would mispredict:
+        // touching or not is unpredictable (a branch here cost 15 % of the moist step).
+        const ContactBatch* const from_batch[2] = {&g, &batch};
+        std::size_t next[2] = {0, 0};
+        for (std::size_t l = 0; l < lanes; ++l) {
+          const std::size_t kind = lane_in_contact_batch[l] ? 1 : 0;
+          emit_lane(*from_batch[kind], next[kind]++);
+        }
+      } else {
+        for (std::size_t l = 0; l < contact_lanes; ++l)
+          emit_lane(batch, l);
       }
-      lanes = 0;
+      lanes = contact_lanes = gap_lanes = 0;
     };
     for_each_pair([&](std::uint32_t k, std::uint32_t slot) {
       const std::uint32_t i = nl.first[k];
@@ -687,18 +721,34 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       const double dist_sq = norm_sq(position_of(j, gj) - position_of(i, gi));
       const double reach = ri + rj + range;
       const bool in_range = dist_sq < reach * reach && dist_sq != 0.0;
-      batch.pair[lanes] = k;
-      batch.first[lanes] = i;
-      batch.second[lanes] = j;
-      if constexpr (kGhosts) {  // else no lane names a ghost, and none is read
-        batch.first_ghost[lanes] = gi;
-        batch.second_ghost[lanes] = gj;
-      }
-      batch.history_slot[lanes] = slot;
       // The flush reads the history of the lanes in range, and they get it back from the
       // kernel; a pair out of range (rare after the active-pair filter) has it cleared.
       if (!in_range)
         history[slot] = Vec3{};
+      const auto add_lane = [&](ContactBatch& b, std::size_t l) {
+        b.pair[l] = k;
+        b.first[l] = i;
+        b.second[l] = j;
+        if constexpr (kGhosts) {  // else no lane names a ghost, and none is read
+          b.first_ghost[l] = gi;
+          b.second_ghost[l] = gj;
+        }
+        b.history_slot[l] = slot;
+      };
+      add_lane(batch, contact_lanes);
+      if constexpr (kSplitGaps) {
+        const double apart = (ri + rj) * kApartMargin;
+        const bool contact = dist_sq < apart * apart;
+        add_lane(gap_batch, gap_lanes);
+        lane_in_contact_batch[lanes] = contact;
+        // Counted in integers: GCC turns `in_range && contact ? 1 : 0` into a branch, which
+        // mispredicts as often as a pair touches or not.
+        const std::size_t in = in_range ? 1 : 0, touch = contact ? 1 : 0;
+        contact_lanes += in & touch;
+        gap_lanes += in & (touch ^ 1);
+      } else {
+        contact_lanes += in_range ? 1 : 0;
+      }
       lanes += in_range ? 1 : 0;
       if (lanes == ContactBatch::kCapacity)
         flush();
@@ -818,6 +868,8 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   const std::size_t blocks = part.incoming.size();
   if (batches_.size() < blocks)
     batches_.resize(blocks);
+  if (gap_batches_.size() < blocks)
+    gap_batches_.resize(blocks);
   // Block b's pairs within the active skin of their range; a pair left out is out of range, so
   // its history is cleared as the force pass would clear it.
   const auto filter_pairs = [&](std::size_t b) {
@@ -860,7 +912,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
           for (const auto& [k, slot] : part.active_incoming[b])
             visit(k, slot);
         },
-        batches_[b], part.cross_history_m.data(),
+        batches_[b], gap_batches_[b], part.cross_history_m.data(),
         [&](std::uint32_t i) { return part.ghost_of_particle[i]; },
         [](std::uint32_t) { return kNoGhost; },
         [&](std::uint32_t k, const Vec3& on_second, const Vec3&, const Vec3& torque_second) {
@@ -878,8 +930,8 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
             for (std::uint32_t k : part.active_pairs[b])
               visit(k, k);
           },
-          batches_[b], nl.tangential_overlap_m.data(), [](std::uint32_t) { return kNoGhost; },
-          second_ghost,
+          batches_[b], gap_batches_[b], nl.tangential_overlap_m.data(),
+          [](std::uint32_t) { return kNoGhost; }, second_ghost,
           [&](std::uint32_t k, const Vec3& on_second, const Vec3& torque_first,
               const Vec3& torque_second) {
             const std::uint32_t i = nl.first[k], j = nl.second[k];

@@ -268,7 +268,8 @@ class World {
     std::uint64_t rebalances = 0;
   };
   PairPartition partition_;
-  std::vector<ContactBatch> batches_;  // kernel scratch, one per thread
+  std::vector<ContactBatch> batches_;      // kernel scratch, one per thread
+  std::vector<ContactBatch> gap_batches_;  // the moist pass's gap lanes, one per thread
   Health health_;
   bool rebuild_pending_ = false;
 };

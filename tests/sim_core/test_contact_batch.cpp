@@ -179,6 +179,11 @@ TEST_CASE("lanes filled by gathers hold what the pair-by-pair copy writes", "[co
       slot(0, kSlots - 1), ghost_index(0, kGhosts - 1);
   std::bernoulli_distribution is_ghost(0.2);
   int mismatched = 0, compared = 0, ghost_lanes = 0;
+  // The positions-only gather (the moist pass's gap lanes) and the normal-only geometry: the
+  // same delta, radii, normal and overlap as the full gather and contact_geometry_batch, and
+  // nothing else written (a sentinel in the velocities and the spins survives).
+  int positions_mismatched = 0, positions_compared = 0, written_beyond = 0;
+  constexpr double kSentinel = 12345.678;
   // Without ghost records (one block) no lane may name a ghost, and none is looked for.
   for (const bool with_ghosts : {true, false}) {
     const PairSources from{x.data(),
@@ -189,7 +194,7 @@ TEST_CASE("lanes filled by gathers hold what the pair-by-pair copy writes", "[co
                            coefficients.data(),
                            history.data()};
     for (std::size_t count = 1; count <= ContactBatch::kCapacity; ++count) {
-      static ContactBatch gathered, copied;
+      static ContactBatch gathered, copied, positions;
       for (std::size_t l = 0; l < count; ++l) {
         const unsigned i = particle(rng), j = particle(rng), k = pair(rng), h = slot(rng);
         const unsigned gi = with_ghosts && is_ghost(rng) ? ghost_index(rng) : kNoGhost;
@@ -214,6 +219,33 @@ TEST_CASE("lanes filled by gathers hold what the pair-by-pair copy writes", "[co
         copied.set_law_inputs(l, coefficients[k], history[h]);
       }
       gather_pair_inputs_batch(gathered, count, from);
+      positions = gathered;
+      for (std::size_t l = 0; l < count; ++l) {
+        positions.delta_x[l] = positions.delta_y[l] = positions.delta_z[l] = kSentinel;
+        positions.radius_first_m[l] = positions.radius_second_m[l] = kSentinel;
+        positions.velocity_first_x[l] = positions.spin_second_z[l] = kSentinel;
+        positions.normal_stiffness[l] = positions.history_z[l] = kSentinel;
+      }
+      gather_pair_positions_batch(positions, count, from);
+      contact_normal_batch(positions, count);
+      contact_geometry_batch(gathered, count);
+      for (std::size_t l = 0; l < count; ++l) {
+        for (const auto& [got, want] : {std::pair{positions.delta_x[l], copied.delta_x[l]},
+                                        {positions.delta_y[l], copied.delta_y[l]},
+                                        {positions.delta_z[l], copied.delta_z[l]},
+                                        {positions.radius_first_m[l], copied.radius_first_m[l]},
+                                        {positions.radius_second_m[l], copied.radius_second_m[l]},
+                                        {positions.normal_x[l], gathered.normal_x[l]},
+                                        {positions.normal_y[l], gathered.normal_y[l]},
+                                        {positions.normal_z[l], gathered.normal_z[l]},
+                                        {positions.overlap_m[l], gathered.overlap_m[l]}}) {
+          positions_mismatched += same_bits(got, want) ? 0 : 1;
+          ++positions_compared;
+        }
+        for (const double left : {positions.velocity_first_x[l], positions.spin_second_z[l],
+                                  positions.normal_stiffness[l], positions.history_z[l]})
+          written_beyond += left == kSentinel ? 0 : 1;
+      }
       const auto inputs = [](const ContactBatch& b) {
         return std::vector<const double*>{b.delta_x,
                                           b.delta_y,
@@ -253,6 +285,9 @@ TEST_CASE("lanes filled by gathers hold what the pair-by-pair copy writes", "[co
   CHECK(compared == 2 * 24 * 64 * 65 / 2);
   CHECK(ghost_lanes > 400);  // about 0.2 x 2 x 2,080 lanes
   CHECK(mismatched == 0);
+  CHECK(positions_compared == 2 * 9 * 64 * 65 / 2);
+  CHECK(positions_mismatched == 0);
+  CHECK(written_beyond == 0);
 }
 
 TEST_CASE("summed tangential history is not rotated with the contact (DEMP-3D)", "[contact]") {
