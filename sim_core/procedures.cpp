@@ -507,15 +507,16 @@ std::optional<PresetFigures> preset_figures(TestKind kind, const std::string& pr
     return f;
   }
   if (preset == "report") {
-    // The LWD: seeds 1 and 2 (seed 3 is running); the DCP: seed 1 (seeds 2 and 3 to run).
-    f.seeds = lwd ? 2 : 1;
-    f.mean = lwd ? 407.3 : 7.07;
+    // The LWD: seeds 1-3; the DCP: seed 1 (seeds 2 and 3 to run).
+    f.seeds = lwd ? 3 : 1;
+    f.mean = lwd ? 421.7 : 7.07;
     if (lwd)
-      f.seed_sd_percent = 1.5;
+      f.seed_sd_percent = 6.0;
     f.wall_s_min = lwd ? 10800.9 : 9516.8;
-    f.wall_s_max = lwd ? 11799.2 : 9516.8;
+    f.wall_s_max = lwd ? 16829.6 : 9516.8;
     f.source = std::string("bench/results/report/report-") +
-               (lwd ? "lwd-dry-s1.json and -s2.json (2026-12-14, 1-2 threads on a shared machine"
+               (lwd ? "lwd-dry-s1.json, -s2.json and -s3.json (2026-12-14, 1-2 threads on shared "
+                      "machines"
                     : "dcp-dry-s1.json (2026-12-14, 1 thread beside another run") +
                "; the protocol's phases); step and settle errors not measured at this size";
     return f;
