@@ -101,9 +101,8 @@ inline constexpr std::size_t kGhostRecordDoubles = 10;
 // loaded with AVX-512 or AVX2 gathers where the machine has them (chosen once at run time),
 // else by the portable copy.
 void gather_pair_inputs_batch(ContactBatch& batch, std::size_t count, const PairSources& from);
-// The same for delta and the radii alone (what contact_normal_batch reads): the moist pass
-// sorts its lanes into touching and gap lanes with these, and gathers the rest for the touching
-// lanes only.
+// The same for delta and the radii alone (what contact_normal_batch reads): the moist pass's
+// lanes whose spheres are surely apart need no more.
 void gather_pair_positions_batch(ContactBatch& batch, std::size_t count, const PairSources& from);
 
 // Lanes [0, count). Compiled for several instruction sets (SSE2, AVX2, AVX-512), chosen at run

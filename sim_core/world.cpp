@@ -644,10 +644,10 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     // the law decides; the flush emits both in lane order, the order of the sums.
     constexpr bool kSplitGaps = CachesContactForce<Moisture>;
     constexpr double kApartMargin = 1.0 + 1e-9;
-    std::size_t lanes = 0, contact_lanes = 0, gap_lanes = 0;
+    // Lanes in range so far: contact_lanes + gap_lanes (gap_lanes stays 0 without the split).
+    std::size_t contact_lanes = 0, gap_lanes = 0;
     bool lane_in_contact_batch[ContactBatch::kCapacity];
-    const auto emit_lane = [&](const ContactBatch& from_batch, std::size_t r) {
-      const ContactBatch& b = from_batch;
+    const auto emit_lane = [&](const ContactBatch& b, std::size_t r) {
       history[b.history_slot[r]] = {b.history_x[r], b.history_y[r], b.history_z[r]};
       emit(b.pair[r], Vec3{b.force_x[r], b.force_y[r], b.force_z[r]},
            Vec3{b.torque_first_x[r], b.torque_first_y[r], b.torque_first_z[r]},
@@ -703,7 +703,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
         // touching or not is unpredictable (a branch here cost 15 % of the moist step).
         const ContactBatch* const from_batch[2] = {&g, &batch};
         std::size_t next[2] = {0, 0};
-        for (std::size_t l = 0; l < lanes; ++l) {
+        for (std::size_t l = 0; l < contact_lanes + gap_lanes; ++l) {
           const std::size_t kind = lane_in_contact_batch[l] ? 1 : 0;
           emit_lane(*from_batch[kind], next[kind]++);
         }
@@ -711,7 +711,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
         for (std::size_t l = 0; l < contact_lanes; ++l)
           emit_lane(batch, l);
       }
-      lanes = contact_lanes = gap_lanes = 0;
+      contact_lanes = gap_lanes = 0;
     };
     for_each_pair([&](std::uint32_t k, std::uint32_t slot) {
       const std::uint32_t i = nl.first[k];
@@ -740,7 +740,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
         const double apart = (ri + rj) * kApartMargin;
         const bool contact = dist_sq < apart * apart;
         add_lane(gap_batch, gap_lanes);
-        lane_in_contact_batch[lanes] = contact;
+        lane_in_contact_batch[contact_lanes + gap_lanes] = contact;
         // Counted in integers: GCC turns `in_range && contact ? 1 : 0` into a branch, which
         // mispredicts as often as a pair touches or not.
         const std::size_t in = in_range ? 1 : 0, touch = contact ? 1 : 0;
@@ -749,8 +749,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       } else {
         contact_lanes += in_range ? 1 : 0;
       }
-      lanes += in_range ? 1 : 0;
-      if (lanes == ContactBatch::kCapacity)
+      if (contact_lanes + gap_lanes == ContactBatch::kCapacity)
         flush();
     });
     flush();
