@@ -313,9 +313,12 @@ void contact_geometry_batch(ContactBatch& b, std::size_t count) {
   for (std::size_t l = 0; l < count; ++l) {
     const double dx = b.delta_x[l], dy = b.delta_y[l], dz = b.delta_z[l];
     const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
-    const double inv = 1.0 / dist;
+    // Coincident centres have no normal: the lane counts as apart (the dry pass lists every
+    // pair), with a zero normal so that nothing below is undefined.
+    const bool apart = dist > 0.0;
+    const double inv = 1.0 / (apart ? dist : 1.0);
     const double nx = inv * dx, ny = inv * dy, nz = inv * dz;
-    const double overlap = b.radius_first_m[l] + b.radius_second_m[l] - dist;
+    const double overlap = apart ? b.radius_first_m[l] + b.radius_second_m[l] - dist : -1.0;
     const double lever_first = b.radius_first_m[l] - 0.5 * overlap;
     const double lever_second = -(b.radius_second_m[l] - 0.5 * overlap);
     const double ix = lever_first * nx, iy = lever_first * ny, iz = lever_first * nz;
@@ -347,11 +350,12 @@ void contact_normal_batch(ContactBatch& b, std::size_t count) {
   for (std::size_t l = 0; l < count; ++l) {  // contact_geometry_batch's first lines
     const double dx = b.delta_x[l], dy = b.delta_y[l], dz = b.delta_z[l];
     const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
-    const double inv = 1.0 / dist;
+    const bool apart = dist > 0.0;
+    const double inv = 1.0 / (apart ? dist : 1.0);
     b.normal_x[l] = inv * dx;
     b.normal_y[l] = inv * dy;
     b.normal_z[l] = inv * dz;
-    b.overlap_m[l] = b.radius_first_m[l] + b.radius_second_m[l] - dist;
+    b.overlap_m[l] = apart ? b.radius_first_m[l] + b.radius_second_m[l] - dist : -1.0;
   }
 }
 

@@ -717,14 +717,6 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       const std::uint32_t i = nl.first[k];
       const std::uint32_t j = nl.second[k];
       const std::uint32_t gi = first_ghost(i), gj = second_ghost(j);
-      const double ri = radius_of(i, gi), rj = radius_of(j, gj);
-      const double dist_sq = norm_sq(position_of(j, gj) - position_of(i, gi));
-      const double reach = ri + rj + range;
-      const bool in_range = dist_sq < reach * reach && dist_sq != 0.0;
-      // The flush reads the history of the lanes in range, and they get it back from the
-      // kernel; a pair out of range (rare after the active-pair filter) has it cleared.
-      if (!in_range)
-        history[slot] = Vec3{};
       const auto add_lane = [&](ContactBatch& b, std::size_t l) {
         b.pair[l] = k;
         b.first[l] = i;
@@ -736,6 +728,24 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
         b.history_slot[l] = slot;
       };
       add_lane(batch, contact_lanes);
+      if constexpr (!Moisture::kActive) {
+        // Dry: every listed pair is a lane, with no test here. The kernel's outcome for a lane
+        // out of contact (a zero force and torque, its history cleared) is what skipping it
+        // would give, and coincident centres have no normal and count as apart
+        // (contact_geometry_batch). A test here loads both positions before the gathers do,
+        // and its branch mispredicts as often as a listed pair is not touching.
+        if (++contact_lanes == ContactBatch::kCapacity)
+          flush();
+        return;
+      }
+      const double ri = radius_of(i, gi), rj = radius_of(j, gj);
+      const double dist_sq = norm_sq(position_of(j, gj) - position_of(i, gi));
+      const double reach = ri + rj + range;
+      const bool in_range = dist_sq < reach * reach && dist_sq != 0.0;
+      // The flush reads the history of the lanes in range, and they get it back from the
+      // kernel; a pair out of range (rare after the active-pair filter) has it cleared.
+      if (!in_range)
+        history[slot] = Vec3{};
       if constexpr (kSplitGaps) {
         const double apart = (ri + rj) * kApartMargin;
         const bool contact = dist_sq < apart * apart;

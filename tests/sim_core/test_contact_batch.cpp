@@ -4,6 +4,7 @@
 // and the state hashes and golden numbers of the engine rest on that.
 #include <catch2/catch.hpp>
 #include <cstring>
+#include <iterator>
 #include <random>
 #include <vector>
 
@@ -140,6 +141,47 @@ TEST_CASE("batched contact kernels equal the scalar kernel bit for bit", "[conta
   CHECK(gaps > 200);
   CHECK(slipping > 50);
   CHECK(fresh > 50);
+}
+
+// The dry pair pass hands every listed pair to the kernels without a distance test
+// (World::compute_forces_with), so a lane apart, or with coincident centres, must come out as
+// a skipped pair would: no force or torque, and its history cleared. Coincident centres have no
+// normal; they must not turn into NaN.
+TEST_CASE("dry lanes apart or with coincident centres carry nothing", "[contact][batch]") {
+  const PairCoefficients c =
+      pair_coefficients(kGranite, 0.006, sphere_mass_kg(kGranite, 0.006), kGranite, 0.004,
+                        sphere_mass_kg(kGranite, 0.004), 0.07);
+  ContactBatch batch;
+  const Vec3 apart[] = {{0.0, 0.0, 0.0}, {0.0101, 0.0, 0.0}, {0.0, -0.007, 0.0072}};
+  const std::size_t lanes = std::size(apart);
+  for (std::size_t l = 0; l < lanes; ++l) {
+    batch.delta_x[l] = apart[l].x;
+    batch.delta_y[l] = apart[l].y;
+    batch.delta_z[l] = apart[l].z;
+    batch.radius_first_m[l] = 0.006;
+    batch.radius_second_m[l] = 0.004;
+    batch.set_motion(l, {0.3, -0.2, 0.1}, {40.0, 5.0, -9.0}, {-0.1, 0.2, 0.5}, {-3.0, 20.0, 1.0});
+    batch.set_law_inputs(l, c, {2e-6, -1e-6, 3e-7});
+  }
+  contact_geometry_batch(batch, lanes);
+  for (std::size_t l = 0; l < lanes; ++l)
+    batch.moisture_force_N[l] = 0.0;  // dry
+  hertz_mindlin_batch(batch, lanes, 0.4, 1e-6);
+  for (std::size_t l = 0; l < lanes; ++l) {
+    INFO("lane " << l);
+    CHECK(batch.overlap_m[l] < 0.0);
+    const double out[] = {
+        batch.force_x[l],         batch.force_y[l],         batch.force_z[l],
+        batch.torque_first_x[l],  batch.torque_first_y[l],  batch.torque_first_z[l],
+        batch.torque_second_x[l], batch.torque_second_y[l], batch.torque_second_z[l],
+        batch.history_x[l],       batch.history_y[l],       batch.history_z[l]};
+    for (double v : out)
+      CHECK(v == 0.0);  // a zero of either sign
+  }
+  // The coincident lane's normal is zero rather than undefined.
+  CHECK(batch.normal_x[0] == 0.0);
+  CHECK(batch.normal_y[0] == 0.0);
+  CHECK(batch.normal_z[0] == 0.0);
 }
 
 TEST_CASE("lanes filled by gathers hold what the pair-by-pair copy writes", "[contact][batch]") {
