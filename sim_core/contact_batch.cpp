@@ -308,17 +308,29 @@ void gather_pair_positions_batch(ContactBatch& batch, std::size_t count, const P
   gather_lanes<false>(batch, count, from);
 }
 
+namespace {
+struct LaneNormal {
+  double x, y, z, overlap_m;
+};
+// Lane l's unit normal (i -> j) and overlap, shared by both geometry kernels so that they give
+// the same values. Coincident centres have no normal: the lane counts as apart (the dry pass
+// lists every pair), with a zero normal so that nothing after is undefined. Inlined into each
+// kernel's loop, which stays one vector loop.
+[[gnu::always_inline]] inline LaneNormal lane_normal(const ContactBatch& b, std::size_t l) {
+  const double dx = b.delta_x[l], dy = b.delta_y[l], dz = b.delta_z[l];
+  const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
+  const bool apart = dist > 0.0;
+  const double inv = 1.0 / (apart ? dist : 1.0);
+  return {inv * dx, inv * dy, inv * dz,
+          apart ? b.radius_first_m[l] + b.radius_second_m[l] - dist : -1.0};
+}
+}  // namespace
+
 WETBASE_KERNEL_CLONES
 void contact_geometry_batch(ContactBatch& b, std::size_t count) {
   for (std::size_t l = 0; l < count; ++l) {
-    const double dx = b.delta_x[l], dy = b.delta_y[l], dz = b.delta_z[l];
-    const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
-    // Coincident centres have no normal: the lane counts as apart (the dry pass lists every
-    // pair), with a zero normal so that nothing below is undefined.
-    const bool apart = dist > 0.0;
-    const double inv = 1.0 / (apart ? dist : 1.0);
-    const double nx = inv * dx, ny = inv * dy, nz = inv * dz;
-    const double overlap = apart ? b.radius_first_m[l] + b.radius_second_m[l] - dist : -1.0;
+    const LaneNormal n = lane_normal(b, l);
+    const double nx = n.x, ny = n.y, nz = n.z, overlap = n.overlap_m;
     const double lever_first = b.radius_first_m[l] - 0.5 * overlap;
     const double lever_second = -(b.radius_second_m[l] - 0.5 * overlap);
     const double ix = lever_first * nx, iy = lever_first * ny, iz = lever_first * nz;
@@ -347,15 +359,12 @@ void contact_geometry_batch(ContactBatch& b, std::size_t count) {
 
 WETBASE_KERNEL_CLONES
 void contact_normal_batch(ContactBatch& b, std::size_t count) {
-  for (std::size_t l = 0; l < count; ++l) {  // contact_geometry_batch's first lines
-    const double dx = b.delta_x[l], dy = b.delta_y[l], dz = b.delta_z[l];
-    const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
-    const bool apart = dist > 0.0;
-    const double inv = 1.0 / (apart ? dist : 1.0);
-    b.normal_x[l] = inv * dx;
-    b.normal_y[l] = inv * dy;
-    b.normal_z[l] = inv * dz;
-    b.overlap_m[l] = apart ? b.radius_first_m[l] + b.radius_second_m[l] - dist : -1.0;
+  for (std::size_t l = 0; l < count; ++l) {
+    const LaneNormal n = lane_normal(b, l);
+    b.normal_x[l] = n.x;
+    b.normal_y[l] = n.y;
+    b.normal_z[l] = n.z;
+    b.overlap_m[l] = n.overlap_m;
   }
 }
 
