@@ -113,7 +113,7 @@ std::string preset_figures_line(const sim::PresetFigures& f, const std::string& 
                 f.seed_sd_percent, f.seeds);
   text += line;
   if (std::isnan(f.step_error_percent)) {
-    text += "step and settle errors not measured at this size";
+    text += "step and settle errors of the whole protocol not measured at this size";
   } else {
     std::snprintf(line, sizeof line,
                   "step %+.1f %% and settle tolerance %+.1f %% (%.1f and %.1f standard errors, "

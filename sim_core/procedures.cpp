@@ -518,7 +518,11 @@ std::optional<PresetFigures> preset_figures(TestKind kind, const std::string& pr
                (lwd ? "lwd-dry-s1.json, -s2.json and -s3.json (2026-12-14, 1-2 threads on shared "
                       "machines"
                     : "dcp-dry-s1.json (2026-12-14, 1 thread beside another run") +
-               "; the protocol's phases); step and settle errors not measured at this size";
+               "; the protocol's phases); step and settle errors of the whole protocol not "
+               "measured at this size" +
+               (lwd ? " (one load cycle branched from formed specimens: Delta at 0.5 and 2 us "
+                      "within the cycle's chaotic spread, bench/results/report-branch/)"
+                    : "");
     return f;
   }
   return std::nullopt;
