@@ -11,6 +11,7 @@ packages=(
   libcpp-httplib-dev                 # service: HTTP API
   nlohmann-json3-dev                 # service: scene and API JSON
   catch2                             # tests (Catch2 v2)
+  python3                            # tests/cli/branch_cycle.sh and the bench/ scripts
 )
 
 missing=()
