@@ -60,10 +60,13 @@ add_test(NAME cli.lwd_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume.sh $
 add_test(NAME cli.lwd_resume_older_progress COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume.sh
          ${WETBASE_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/tiny-lwd.json
          ${CMAKE_CURRENT_BINARY_DIR}/resume-older-work 150000 older)
-# A finished run branched into one more cycle (bench/branch_lwd_cycle.py, docs/accuracy.md).
+# A finished run branched into one more cycle or blow (bench/branch_run.py, docs/accuracy.md).
 add_test(NAME cli.lwd_branch_cycle COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/branch_cycle.sh
          ${WETBASE_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/tiny-lwd.json
-         ${CMAKE_CURRENT_BINARY_DIR}/branch-work ${PROJECT_SOURCE_DIR}/bench/branch_lwd_cycle.py)
+         ${CMAKE_CURRENT_BINARY_DIR}/branch-work ${PROJECT_SOURCE_DIR}/bench/branch_run.py)
+add_test(NAME cli.dcp_branch_blow COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/branch_cycle.sh
+         ${WETBASE_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/tiny-dcp.json
+         ${CMAKE_CURRENT_BINARY_DIR}/branch-dcp-work ${PROJECT_SOURCE_DIR}/bench/branch_run.py)
 
 # Moisture models through the command line: liquid bridges sized after the drop survive a
 # stop and resume (the distribution is in progress.json); physical inputs out of range are
