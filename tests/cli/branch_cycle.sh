@@ -42,7 +42,16 @@ added=$(( $(wc -l < "$work/branch/history.csv") - $(wc -l < "$work/run/history.c
 cmp <(head -n "$(wc -l < "$work/run/history.csv")" "$work/branch/history.csv") "$work/run/history.csv"
 cmp <(tail -n "$added" "$work/branch/history.csv") <(tail -n "$added" "$work/straight/history.csv")
 echo "history: $added new rows, identical"
-# What the branch refuses: an unfinished run, a step out of range, an existing directory.
-! python3 "$branch" "$work/run" "$work/branch" "$dt" 2>/dev/null
-! python3 "$branch" "$work/run" "$work/other" 1 2>/dev/null
+# What the branch refuses: an existing directory, a step out of range, a run not finished.
+# (Not "! cmd": set -e ignores a negated command's status.)
+refused() { if python3 "$branch" "$@" 2>/dev/null; then echo "accepted: $*"; exit 1; fi; }
+refused "$work/run" "$work/branch" "$dt"
+refused "$work/run" "$work/other" 1
+set +e
+run --scene "$scene" --out "$work/unfinished" --stop-at-step 2000 --json > /dev/null 2>&1
+rc=$?
+set -e
+[ "$rc" -eq 130 ]
+refused "$work/unfinished" "$work/other" "$dt"
+refused "$work/no-such-run" "$work/other" "$dt"
 echo "$test branch at the run's own step = the straight run's next"
