@@ -81,7 +81,7 @@ def main():
     with open(os.path.join(branch_dir, "progress.json"), "w") as f:
         json.dump(progress, f)
     last = progress["phases"][-1]
-    print(f"{branch_dir}: {what} {done + 1} at dt {time_step_s:g} s from {run_dir} at "
+    print(f"{branch_dir}: {what} {done + 1} at dt {time_step_s:.9g} s from {run_dir} at "
           f"t = {last['start_s'] + last['simulated_s']:.4f} s; "
           f"run: wetbase {test} --resume {branch_dir} --threads 1 --json")
 
