@@ -24,5 +24,6 @@ dir=${1:?usage: bench/park-run.sh DIR | --unpark NAME DIR}
 name=$(basename "$dir")
 ckpt=$(checkpoint_of "$dir/progress.json")
 mkdir -p "$parked/$name"
+rm -f "$parked/$name"/*.ckpt.gz  # a checkpoint parked earlier that the progress no longer names
 for f in "${run_files[@]}" "$ckpt"; do gzip -9 -c "$dir/$f" >"$parked/$name/$f.gz"; done
 du -sh "$parked/$name"
