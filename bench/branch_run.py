@@ -62,8 +62,7 @@ def main():
     if test == "lwd":
         lwd = definition["procedure"]["lwd"]
         done = progress["counter"] - lwd["seating_cycles"]
-        lwd["max_measured_cycles"] = done + 1
-        lwd["min_measured_cycles"] = min(lwd["min_measured_cycles"], done + 1)
+        lwd["max_measured_cycles"] = done + 1  # min_measured_cycles <= done already
         what = "load cycle"
     else:
         dcp = definition["procedure"]["dcp"]
