@@ -2,7 +2,7 @@
 """Branches a finished LWD or DCP run into one more load cycle or blow at another time step
 (docs/accuracy.md).
 
-Usage: branch_run.py RUN_DIR BRANCH_DIR TIME_STEP_S
+Usage: branch_run.py RUN_DIR BRANCH_DIR TIME_STEP_S [--cycles K] [--settle-factor F]
 
 The report-size step error of Delta (or of a blow's penetration) without the seed spread: every
 branch starts from the same formed specimen (RUN_DIR's final checkpoint: the plate or cone at
@@ -12,12 +12,18 @@ whose steps differ by a part in a million (a change of the discretisation error 
 round-off in any quantity) give the chaotic spread of one cycle, the floor under which no step
 error is resolved.
 
+--cycles K runs K more cycles (blows) instead of one; --settle-factor F multiplies the settle
+tolerances (the height and speed rates, the report's 1 mm/s and 1 mm/s^2) for them, as the
+study's settle ladder does (service/cmd_study.cpp). The tolerance decides when a cycle ends, so
+its effect on Delta shows in the cycle after the first one run with it: K = 2 and the second
+cycle's Delta.
+
 It copies RUN_DIR to BRANCH_DIR and edits the copy's definition and progress:
-  procedure.json  time_step_s = TIME_STEP_S; lwd.max_measured_cycles (or dcp.blows) one more
-                  than were run
+  procedure.json  time_step_s = TIME_STEP_S; lwd.min_ and max_measured_cycles (or dcp.blows) K
+                  more than were run; the settle tolerances x F
   progress.json   the stage back to the load cycles or blows (LwdStage kLwdCycles, DcpStage
                   kDcpBlows in sim_core/procedures.cpp), so that the resumed run does exactly
-                  one more
+                  K more
 The state is velocity Verlet's at a whole step (positions, velocities and forces at t), so a new
 step from there on is consistent; the time is accumulated, not step x dt. Then run
   wetbase lwd|dcp --resume BRANCH_DIR --threads 1 --json
@@ -25,6 +31,7 @@ and read the new cycle with bench/lwd_cycles.py BRANCH_DIR (its last row) or the
 peak_deflections_um (last value); the new blow is the last of penetrations_mm.
 """
 
+import argparse
 import json
 import os
 import shutil
@@ -37,12 +44,20 @@ STAGES = {"lwd": (3, 5), "dcp": (2, 4)}
 
 
 def main():
-    if len(sys.argv) != 4:
-        sys.exit(__doc__.split("\n\n")[1])
-    run_dir, branch_dir, step_text = sys.argv[1:]
-    time_step_s = float(step_text)
+    parser = argparse.ArgumentParser(usage=__doc__.split("\n\n")[1][len("Usage: "):])
+    parser.add_argument("run_dir")
+    parser.add_argument("branch_dir")
+    parser.add_argument("time_step_s", type=float)
+    parser.add_argument("--cycles", type=int, default=1)
+    parser.add_argument("--settle-factor", type=float, default=1.0)
+    args = parser.parse_args()
+    run_dir, branch_dir, time_step_s = args.run_dir, args.branch_dir, args.time_step_s
     if not 1e-8 <= time_step_s <= 1e-5:
-        sys.exit(f"TIME_STEP_S: {step_text} is outside 1e-8 to 1e-5 s")
+        sys.exit(f"TIME_STEP_S: {time_step_s!r} is outside 1e-8 to 1e-5 s")
+    if not 1 <= args.cycles <= 20:
+        sys.exit(f"--cycles: {args.cycles} is outside 1 to 20")
+    if not 0.1 <= args.settle_factor <= 10:  # also false for NaN
+        sys.exit(f"--settle-factor: {args.settle_factor!r} is outside 0.1 to 10")
     try:
         with open(os.path.join(run_dir, "procedure.json")) as f:
             definition = json.load(f)
@@ -62,14 +77,18 @@ def main():
     if test == "lwd":
         lwd = definition["procedure"]["lwd"]
         done = progress["counter"] - lwd["seating_cycles"]
-        lwd["max_measured_cycles"] = done + 1  # min_measured_cycles <= done already
+        # min as well: the run's own convergence rule, met already, would stop it after one.
+        lwd["min_measured_cycles"] = lwd["max_measured_cycles"] = done + args.cycles
         what = "load cycle"
     else:
         dcp = definition["procedure"]["dcp"]
         done = progress["counter"]
-        dcp["blows"] = done + 1
+        dcp["blows"] = done + args.cycles
         what = "blow"
     definition["time_step_s"] = time_step_s
+    settle = definition["procedure"]["settle"]
+    settle["height_rate_tol_m_per_s"] *= args.settle_factor
+    settle["speed_rate_tol_m_per_s2"] *= args.settle_factor
     progress["stage"] = repeat_stage
 
     os.makedirs(branch_dir)
@@ -80,7 +99,9 @@ def main():
     with open(os.path.join(branch_dir, "progress.json"), "w") as f:
         json.dump(progress, f)
     last = progress["phases"][-1]
-    print(f"{branch_dir}: {what} {done + 1} at dt {time_step_s:.9g} s from {run_dir} at "
+    what = f"{what} {done + 1}" + (f" to {done + args.cycles}" if args.cycles > 1 else "")
+    print(f"{branch_dir}: {what} at dt {time_step_s:.9g} s, settle tolerances "
+          f"x{args.settle_factor:g}, from {run_dir} at "
           f"t = {last['start_s'] + last['simulated_s']:.4f} s; "
           f"run: wetbase {test} --resume {branch_dir} --threads 1 --json")
 
