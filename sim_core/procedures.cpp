@@ -520,8 +520,10 @@ std::optional<PresetFigures> preset_figures(TestKind kind, const std::string& pr
                     : "dcp-dry-s1.json (2026-12-14, 1 thread beside another run") +
                "; the protocol's phases); step and settle errors of the whole protocol not "
                "measured at this size" +
-               (lwd ? " (one load cycle branched from formed specimens: Delta at 0.5 and 2 us "
-                      "within the cycle's chaotic spread, bench/results/report-branch/)"
+               (lwd ? " (load cycles branched from formed specimens, bench/results/report-branch/: "
+                      "Delta at 0.5 and 2 us within one cycle's chaotic spread; settle tolerances "
+                      "x0.5 and x2 move the next cycle by -0.8 and -2.2 %, Delta by -0.25 and "
+                      "-0.70 %, on the 5 % bed)"
                     : "");
     return f;
   }
