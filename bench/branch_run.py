@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Branches a finished LWD or DCP run into one more load cycle or blow at another time step
-(docs/accuracy.md).
+"""Branches a finished LWD or DCP run into more load cycles or blows at another time step or
+settle tolerance (docs/accuracy.md).
 
 Usage: branch_run.py RUN_DIR BRANCH_DIR TIME_STEP_S [--cycles K] [--settle-factor F]
 
@@ -27,8 +27,8 @@ It copies RUN_DIR to BRANCH_DIR and edits the copy's definition and progress:
 The state is velocity Verlet's at a whole step (positions, velocities and forces at t), so a new
 step from there on is consistent; the time is accumulated, not step x dt. Then run
   wetbase lwd|dcp --resume BRANCH_DIR --threads 1 --json
-and read the new cycle with bench/lwd_cycles.py BRANCH_DIR (its last row) or the result's
-peak_deflections_um (last value); the new blow is the last of penetrations_mm.
+and read the new cycles with bench/lwd_cycles.py BRANCH_DIR (its last K rows) or the result's
+peak_deflections_um (last K values); the new blows are the last K of penetrations_mm.
 """
 
 import argparse

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The plate's deflection in the branched cycle of bench/branch_run.py, branch by branch.
+"""The plate's deflection in the last cycle of bench/branch_run.py's branches, branch by branch.
 
 Usage: branch_traces.py BASE_BRANCH_DIR OTHER_BRANCH_DIR...
 

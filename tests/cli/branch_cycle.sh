@@ -54,14 +54,14 @@ done
 # tolerances (x5) and no earlier with tighter ones (x0.2) than at x1; and the factor must act.
 # (The rule is tested once per 10 ms window and the rates fall steeply, so x0.5 and x2 can end
 # in the same window as x1: the tiny DCP's blow does.)
-python3 - "$scene" "$work/long.json" <<'PY'
+python3 - "$scene" "$work/long-scene.json" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
 p = d["procedure"]
 p.setdefault(p["test"], {})["cycle_cap_s" if p["test"] == "lwd" else "blow_cap_s"] = 0.4
 json.dump(d, open(sys.argv[2], "w"))
 PY
-run --scene "$work/long.json" --out "$work/long" --json > "$work/long.json.out"
+run --scene "$work/long-scene.json" --out "$work/long" --json > "$work/long.json"
 phases_run=$(python3 -c 'import json,sys; print(len(json.load(open(sys.argv[1]))["phases"]))' "$work/long/progress.json")
 for f in 0.2 1 5; do
   python3 "$branch" "$work/long" "$work/settle$f" "$dt" --settle-factor $f
