@@ -507,17 +507,17 @@ std::optional<PresetFigures> preset_figures(TestKind kind, const std::string& pr
     return f;
   }
   if (preset == "report") {
-    // The LWD: seeds 1-3; the DCP: seed 1 (seeds 2 and 3 to run).
-    f.seeds = lwd ? 3 : 1;
-    f.mean = lwd ? 421.7 : 7.07;
-    if (lwd)
-      f.seed_sd_percent = 6.0;
+    // The LWD: seeds 1-3; the DCP: seeds 1 and 2 (seed 3 to finish).
+    f.seeds = lwd ? 3 : 2;
+    f.mean = lwd ? 421.7 : 7.01;
+    f.seed_sd_percent = lwd ? 6.0 : 1.2;
     f.wall_s_min = lwd ? 10800.9 : 9516.8;
-    f.wall_s_max = lwd ? 16829.6 : 9516.8;
+    f.wall_s_max = lwd ? 16829.6 : 18031.2;
     f.source = std::string("bench/results/report/report-") +
                (lwd ? "lwd-dry-s1.json, -s2.json and -s3.json (2026-12-14, 1-2 threads on shared "
                       "machines"
-                    : "dcp-dry-s1.json (2026-12-14, 1 thread beside another run") +
+                    : "dcp-dry-s1.json and -s2.json (2026-12-14 and -17, 1-2 threads on shared "
+                      "machines") +
                "; the protocol's phases); step and settle errors of the whole protocol not "
                "measured at this size" +
                (lwd ? " (load cycles branched from formed specimens, bench/results/report-branch/: "
