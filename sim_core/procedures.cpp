@@ -524,7 +524,10 @@ std::optional<PresetFigures> preset_figures(TestKind kind, const std::string& pr
                       "Delta at 0.5 and 2 us within one cycle's chaotic spread; settle tolerances "
                       "x0.5 and x2 move the next cycle by -0.8 and -2.2 %, Delta by -0.25 and "
                       "-0.70 %, on the 5 % bed)"
-                    : "");
+                    : " (one blow branched from seed 2's formed specimen, "
+                      "bench/results/report-branch/: the penetration at 0.5 and 2 us within the "
+                      "blow's chaotic spread, 3.9 %; settle tolerances x2 move the next blow by "
+                      "+4.7 %, not resolved)");
     return f;
   }
   return std::nullopt;
