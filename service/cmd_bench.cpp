@@ -5,6 +5,7 @@
 #include "service/commands.hpp"
 #include "service/scene_json.hpp"
 #include "service/summary.hpp"
+#include "sim_core/contact_batch.hpp"
 #include "sim_core/measure.hpp"
 #include "sim_core/named_scenes.hpp"
 
@@ -191,6 +192,7 @@ int bench_command(const std::vector<std::string>& raw) {
     out["rebuilds_per_1000_steps"] =
         1000.0 * static_cast<double>(rebuilds) / static_cast<double>(steps);
     out["thread_rebalances"] = world.thread_rebalance_count();
+    out["pair_gather"] = sim::pair_gather_path();
     out["fill_height_m"] = sim::fill_height_m(world);
     out["state_hash"] = hex64(world.state_hash());
     out["bed_from_cache"] = on_settled_bed ? nlohmann::json(bed.from_cache) : nullptr;

@@ -269,8 +269,40 @@ WETBASE_AVX2 void gather_avx2(ContactBatch& b, std::size_t count, const PairInpu
 }
 #endif
 
+// Which hardware gathers fill the lanes: 2 AVX-512, 1 AVX2, 0 none (the portable copy).
+// AMD's are microcoded: on Zen 3 (EPYC, family 0x19) the AVX2 gathers took 42 % of the dense
+// bed's time and the portable copy ran it faster (docs/performance.md); so AMD machines use
+// the copy. On Intel the AVX-512 gathers beat the copy by about 4 %.
+int machine_gather_level() {
+#ifdef WETBASE_GATHER_INTRINSICS
+  if (__builtin_cpu_is("amd"))
+    return 0;
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl"))
+    return 2;
+  return __builtin_cpu_supports("avx2") ? 1 : 0;
+#else
+  return 0;
+#endif
+}
+
+int gather_level(PairGather path) {
+  static const int machine = machine_gather_level();
+  switch (path) {
+    case PairGather::kAvx512:
+      return 2;
+    case PairGather::kAvx2:
+      return 1;
+    case PairGather::kPortable:
+      return 0;
+    case PairGather::kMachine:
+      break;
+  }
+  return machine;
+}
+
 template <bool kMotion>
-void gather_lanes(ContactBatch& batch, std::size_t count, const PairSources& from) {
+void gather_lanes(ContactBatch& batch, std::size_t count, const PairSources& from,
+                  PairGather path) {
   if (count == 0)
     return;
   const PairInputs in{&from.position_m[0].x,
@@ -281,10 +313,7 @@ void gather_lanes(ContactBatch& batch, std::size_t count, const PairSources& fro
                       &from.coefficients[0].normal_stiffness,
                       &from.tangential_history_m[0].x};
 #ifdef WETBASE_GATHER_INTRINSICS
-  static const int level = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl")
-                               ? 2
-                           : __builtin_cpu_supports("avx2") ? 1
-                                                            : 0;
+  const int level = gather_level(path);
   const bool ghosts = from.ghost_records != nullptr;
   if (level == 2) {
     return ghosts ? gather_avx512<true, kMotion>(batch, count, in)
@@ -294,18 +323,45 @@ void gather_lanes(ContactBatch& batch, std::size_t count, const PairSources& fro
     return ghosts ? gather_avx2<true, kMotion>(batch, count, in)
                   : gather_avx2<false, kMotion>(batch, count, in);
   }
+#else
+  (void)path;
 #endif
   gather_portable<kMotion>(batch, 0, count, in);
 }
 
 }  // namespace
 
-void gather_pair_inputs_batch(ContactBatch& batch, std::size_t count, const PairSources& from) {
-  gather_lanes<true>(batch, count, from);
+void gather_pair_inputs_batch(ContactBatch& batch, std::size_t count, const PairSources& from,
+                              PairGather path) {
+  gather_lanes<true>(batch, count, from, path);
 }
 
-void gather_pair_positions_batch(ContactBatch& batch, std::size_t count, const PairSources& from) {
-  gather_lanes<false>(batch, count, from);
+void gather_pair_positions_batch(ContactBatch& batch, std::size_t count, const PairSources& from,
+                                 PairGather path) {
+  gather_lanes<false>(batch, count, from, path);
+}
+
+bool pair_gather_supported(PairGather path) {
+  switch (path) {
+    case PairGather::kMachine:
+    case PairGather::kPortable:
+      return true;
+#ifdef WETBASE_GATHER_INTRINSICS
+    case PairGather::kAvx2:
+      return __builtin_cpu_supports("avx2");
+    case PairGather::kAvx512:
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+#else
+    default:
+      return false;
+#endif
+  }
+  return false;
+}
+
+const char* pair_gather_path() {
+  static const char* const names[] = {"portable", "avx2", "avx512"};
+  return names[gather_level(PairGather::kMachine)];
 }
 
 namespace {
@@ -368,93 +424,242 @@ void contact_normal_batch(ContactBatch& b, std::size_t count) {
   }
 }
 
+namespace {
+// What every lane computes before the Coulomb test: the normal force, the tangential velocity,
+// the stored overlap rotated into the contact plane, the spring and damper of the tangential
+// law and its cap.
+struct LaneLaw {
+  bool touching;
+  double normal_force, max_tangential, spring, damper;
+  double tvx, tvy, tvz;  // tangential relative velocity
+  double ox, oy, oz;     // stored overlap, rotated
+};
+
+[[gnu::always_inline]] inline LaneLaw lane_law(const ContactBatch& b, std::size_t l,
+                                               double friction, double dt_s, bool rotate_history) {
+  const double nx = b.normal_x[l], ny = b.normal_y[l], nz = b.normal_z[l];
+  const double delta = b.overlap_m[l];
+  const bool touching = delta > 0.0;
+  const double vx = b.velocity_x[l], vy = b.velocity_y[l], vz = b.velocity_z[l];
+
+  const double sqrt_overlap = std::sqrt(touching ? delta : 0.0);
+  const double quarter_overlap = std::sqrt(sqrt_overlap);
+  const double normal_speed = vx * nx + vy * ny + vz * nz;
+  const double normal_force = b.normal_stiffness[l] * delta * sqrt_overlap -
+                              b.normal_damping[l] * quarter_overlap * normal_speed -
+                              b.moisture_force_N[l];
+
+  const double tvx = vx - normal_speed * nx;
+  const double tvy = vy - normal_speed * ny;
+  const double tvz = vz - normal_speed * nz;
+
+  // Rotate the stored overlap into the new contact plane and twist it about n.
+  const double hx = b.history_x[l], hy = b.history_y[l], hz = b.history_z[l];
+  const double stored_sq = hx * hx + hy * hy + hz * hz;
+  const double along_n = hx * nx + hy * ny + hz * nz;
+  const double px = hx - along_n * nx, py = hy - along_n * ny, pz = hz - along_n * nz;
+  const double twist = b.normal_spin_rad_per_s[l] * dt_s;
+  const double sx = twist * nx, sy = twist * ny, sz = twist * nz;
+  const double qx = px - (py * sz - pz * sy);
+  const double qy = py - (pz * sx - px * sz);
+  const double qz = pz - (px * sy - py * sx);
+  const double rotated_sq = qx * qx + qy * qy + qz * qz;
+  const double scale = std::sqrt(stored_sq / (rotated_sq > 0.0 ? rotated_sq : 1.0));
+  const bool rotate = rotate_history && stored_sq > 0.0;
+  const bool rescale = rotated_sq > 0.0;
+  return {touching,
+          normal_force,
+          normal_force > 0.0 ? friction * normal_force : 0.0,
+          b.tangential_stiffness[l] * sqrt_overlap,
+          b.tangential_damping[l] * quarter_overlap,
+          tvx,
+          tvy,
+          tvz,
+          rotate ? (rescale ? qx * scale : qx) : hx,
+          rotate ? (rescale ? qy * scale : qy) : hy,
+          rotate ? (rescale ? qz * scale : qz) : hz};
+}
+
+// Force on j and the torques about each centre: F = F_n n + F_t, T_i = l_i x (-F_t),
+// T_j = l_j x F_t. A gap (or exact touching) carries the moisture force alone. (ox, oy, oz) is
+// the updated history, (fx, fy, fz) the tangential force.
+[[gnu::always_inline]] inline void store_lane(ContactBatch& b, std::size_t l, const LaneLaw& law,
+                                              double ox, double oy, double oz, double fx, double fy,
+                                              double fz) {
+  const bool touching = law.touching;
+  const double nx = b.normal_x[l], ny = b.normal_y[l], nz = b.normal_z[l];
+  const double moisture_x = -b.moisture_force_N[l] * nx;
+  const double moisture_y = -b.moisture_force_N[l] * ny;
+  const double moisture_z = -b.moisture_force_N[l] * nz;
+  const double ix = b.lever_first_m[l] * nx, iy = b.lever_first_m[l] * ny,
+               iz = b.lever_first_m[l] * nz;
+  const double jx = b.lever_second_m[l] * nx, jy = b.lever_second_m[l] * ny,
+               jz = b.lever_second_m[l] * nz;
+  const double gx = -fx, gy = -fy, gz = -fz;
+  b.force_x[l] = touching ? law.normal_force * nx + fx : moisture_x;
+  b.force_y[l] = touching ? law.normal_force * ny + fy : moisture_y;
+  b.force_z[l] = touching ? law.normal_force * nz + fz : moisture_z;
+  b.torque_first_x[l] = touching ? iy * gz - iz * gy : 0.0;
+  b.torque_first_y[l] = touching ? iz * gx - ix * gz : 0.0;
+  b.torque_first_z[l] = touching ? ix * gy - iy * gx : 0.0;
+  b.torque_second_x[l] = touching ? jy * fz - jz * fy : 0.0;
+  b.torque_second_y[l] = touching ? jz * fx - jx * fz : 0.0;
+  b.torque_second_z[l] = touching ? jx * fy - jy * fx : 0.0;
+  b.history_x[l] = touching ? ox : 0.0;
+  b.history_y[l] = touching ? oy : 0.0;
+  b.history_z[l] = touching ? oz : 0.0;
+}
+
+// A touching lane whose trial force and sticking force both lie below this fraction of the
+// squared Coulomb limit surely sticks and is not capped in hertz_mindlin_exact: there
+// sqrt(trial_sq) <= sqrt(0.98 (1 + 3 eps)) mu F_n < mu F_n, so the slip and the cap select the
+// sticking values, which are what the fast pass computes. The margin is some 1e14 ulps wide;
+// lanes inside it (and NaN, which fails every comparison) are evaluated again exactly.
+constexpr double kSurelySticksSq = 0.98;
+
+[[gnu::always_inline]] inline bool near_coulomb_limit(const LaneLaw& law, double trial_sq,
+                                                      double sticking_force_sq) {
+  const double limit_sq = kSurelySticksSq * (law.max_tangential * law.max_tangential);
+  return law.touching && !(trial_sq < limit_sq && sticking_force_sq < limit_sq);
+}
+
+// The whole law, the Coulomb slip and cap included (what hertz_mindlin_contact computes); also
+// notes in near_limit[l] which lanes hertz_mindlin_sticking would have handed on.
 WETBASE_KERNEL_CLONES
-void hertz_mindlin_batch(ContactBatch& b, std::size_t count, double friction, double dt_s,
-                         bool rotate_history) {
+void hertz_mindlin_exact(ContactBatch& b, std::size_t count, double friction, double dt_s,
+                         bool rotate_history, double* near_limit) {
   for (std::size_t l = 0; l < count; ++l) {
-    const double nx = b.normal_x[l], ny = b.normal_y[l], nz = b.normal_z[l];
-    const double delta = b.overlap_m[l];
-    const bool touching = delta > 0.0;
-    const double vx = b.velocity_x[l], vy = b.velocity_y[l], vz = b.velocity_z[l];
-
-    const double sqrt_overlap = std::sqrt(touching ? delta : 0.0);
-    const double quarter_overlap = std::sqrt(sqrt_overlap);
-    const double normal_speed = vx * nx + vy * ny + vz * nz;
-    const double normal_force = b.normal_stiffness[l] * delta * sqrt_overlap -
-                                b.normal_damping[l] * quarter_overlap * normal_speed -
-                                b.moisture_force_N[l];
-
-    const double tvx = vx - normal_speed * nx;
-    const double tvy = vy - normal_speed * ny;
-    const double tvz = vz - normal_speed * nz;
-
-    // Rotate the stored overlap into the new contact plane and twist it about n.
-    const double hx = b.history_x[l], hy = b.history_y[l], hz = b.history_z[l];
-    const double stored_sq = hx * hx + hy * hy + hz * hz;
-    const double along_n = hx * nx + hy * ny + hz * nz;
-    const double px = hx - along_n * nx, py = hy - along_n * ny, pz = hz - along_n * nz;
-    const double twist = b.normal_spin_rad_per_s[l] * dt_s;
-    const double sx = twist * nx, sy = twist * ny, sz = twist * nz;
-    const double qx = px - (py * sz - pz * sy);
-    const double qy = py - (pz * sx - px * sz);
-    const double qz = pz - (px * sy - py * sx);
-    const double rotated_sq = qx * qx + qy * qy + qz * qz;
-    const double scale = std::sqrt(stored_sq / (rotated_sq > 0.0 ? rotated_sq : 1.0));
-    const bool rotate = rotate_history && stored_sq > 0.0;
-    const bool rescale = rotated_sq > 0.0;
-    double ox = rotate ? (rescale ? qx * scale : qx) : hx;
-    double oy = rotate ? (rescale ? qy * scale : qy) : hy;
-    double oz = rotate ? (rescale ? qz * scale : qz) : hz;
-
-    const double spring = b.tangential_stiffness[l] * sqrt_overlap;
-    const double damper = b.tangential_damping[l] * quarter_overlap;
-    const double max_tangential = normal_force > 0.0 ? friction * normal_force : 0.0;
-
-    const double trial_x = -spring * ox - damper * tvx;
-    const double trial_y = -spring * oy - damper * tvy;
-    const double trial_z = -spring * oz - damper * tvz;
-    const double trial_norm = std::sqrt(trial_x * trial_x + trial_y * trial_y + trial_z * trial_z);
+    const LaneLaw law = lane_law(b, l, friction, dt_s, rotate_history);
+    const double spring = law.spring, damper = law.damper, max_tangential = law.max_tangential;
+    const double trial_x = -spring * law.ox - damper * law.tvx;
+    const double trial_y = -spring * law.oy - damper * law.tvy;
+    const double trial_z = -spring * law.oz - damper * law.tvz;
+    const double trial_sq = trial_x * trial_x + trial_y * trial_y + trial_z * trial_z;
+    const double trial_norm = std::sqrt(trial_sq);
     const bool slipping = trial_norm > max_tangential;
     // Slip: the spring alone sits at the cap (the guard only keeps unused lanes finite).
     const double reset = -max_tangential / (spring * (trial_norm > 0.0 ? trial_norm : 1.0));
     const bool reset_zero = !(trial_norm > 0.0);
-    ox = slipping ? (reset_zero ? 0.0 : reset * trial_x) : ox + dt_s * tvx;
-    oy = slipping ? (reset_zero ? 0.0 : reset * trial_y) : oy + dt_s * tvy;
-    oz = slipping ? (reset_zero ? 0.0 : reset * trial_z) : oz + dt_s * tvz;
+    const double ox = slipping ? (reset_zero ? 0.0 : reset * trial_x) : law.ox + dt_s * law.tvx;
+    const double oy = slipping ? (reset_zero ? 0.0 : reset * trial_y) : law.oy + dt_s * law.tvy;
+    const double oz = slipping ? (reset_zero ? 0.0 : reset * trial_z) : law.oz + dt_s * law.tvz;
 
-    double fx = -spring * ox - damper * tvx;
-    double fy = -spring * oy - damper * tvy;
-    double fz = -spring * oz - damper * tvz;
+    double fx = -spring * ox - damper * law.tvx;
+    double fy = -spring * oy - damper * law.tvy;
+    double fz = -spring * oz - damper * law.tvz;
     const double force_sq = fx * fx + fy * fy + fz * fz;
     const bool capped = force_sq > max_tangential * max_tangential;
     const double cap = max_tangential / std::sqrt(capped ? force_sq : 1.0);
     fx = capped ? fx * cap : fx;
     fy = capped ? fy * cap : fy;
     fz = capped ? fz * cap : fz;
-
-    // Force on j and the torques about each centre: F = F_n n + F_t, T_i = l_i x (-F_t),
-    // T_j = l_j x F_t. A gap (or exact touching) carries the moisture force alone.
-    const double moisture_x = -b.moisture_force_N[l] * nx;
-    const double moisture_y = -b.moisture_force_N[l] * ny;
-    const double moisture_z = -b.moisture_force_N[l] * nz;
-    const double ix = b.lever_first_m[l] * nx, iy = b.lever_first_m[l] * ny,
-                 iz = b.lever_first_m[l] * nz;
-    const double jx = b.lever_second_m[l] * nx, jy = b.lever_second_m[l] * ny,
-                 jz = b.lever_second_m[l] * nz;
-    const double gx = -fx, gy = -fy, gz = -fz;
-    b.force_x[l] = touching ? normal_force * nx + fx : moisture_x;
-    b.force_y[l] = touching ? normal_force * ny + fy : moisture_y;
-    b.force_z[l] = touching ? normal_force * nz + fz : moisture_z;
-    b.torque_first_x[l] = touching ? iy * gz - iz * gy : 0.0;
-    b.torque_first_y[l] = touching ? iz * gx - ix * gz : 0.0;
-    b.torque_first_z[l] = touching ? ix * gy - iy * gx : 0.0;
-    b.torque_second_x[l] = touching ? jy * fz - jz * fy : 0.0;
-    b.torque_second_y[l] = touching ? jz * fx - jx * fz : 0.0;
-    b.torque_second_z[l] = touching ? jx * fy - jy * fx : 0.0;
-    b.history_x[l] = touching ? ox : 0.0;
-    b.history_y[l] = touching ? oy : 0.0;
-    b.history_z[l] = touching ? oz : 0.0;
+    // A slipping lane's trial force is past the limit, so its (reset) force_sq need not be the
+    // sticking one for the flag to be hertz_mindlin_sticking's.
+    near_limit[l] = near_coulomb_limit(law, trial_sq, force_sq) ? 1.0 : 0.0;
+    store_lane(b, l, law, ox, oy, oz, fx, fy, fz);
   }
+}
+
+// The law for lanes that stick, without the slip reset's division and the cap's square root
+// and division; returns in near_limit[l] whether the lane needs hertz_mindlin_exact instead,
+// and leaves such a lane's history as it was read.
+WETBASE_KERNEL_CLONES
+void hertz_mindlin_sticking(ContactBatch& b, std::size_t count, double friction, double dt_s,
+                            bool rotate_history, double* near_limit) {
+  for (std::size_t l = 0; l < count; ++l) {
+    const double hx = b.history_x[l], hy = b.history_y[l], hz = b.history_z[l];
+    const LaneLaw law = lane_law(b, l, friction, dt_s, rotate_history);
+    const double spring = law.spring, damper = law.damper;
+    const double trial_x = -spring * law.ox - damper * law.tvx;
+    const double trial_y = -spring * law.oy - damper * law.tvy;
+    const double trial_z = -spring * law.oz - damper * law.tvz;
+    const double trial_sq = trial_x * trial_x + trial_y * trial_y + trial_z * trial_z;
+    const double ox = law.ox + dt_s * law.tvx;
+    const double oy = law.oy + dt_s * law.tvy;
+    const double oz = law.oz + dt_s * law.tvz;
+    const double fx = -spring * ox - damper * law.tvx;
+    const double fy = -spring * oy - damper * law.tvy;
+    const double fz = -spring * oz - damper * law.tvz;
+    const double force_sq = fx * fx + fy * fy + fz * fz;
+    const bool exact = near_coulomb_limit(law, trial_sq, force_sq);
+    near_limit[l] = exact ? 1.0 : 0.0;
+    store_lane(b, l, law, exact ? hx : ox, exact ? hy : oy, exact ? hz : oz, fx, fy, fz);
+  }
+}
+
+// Above this share of near-limit lanes (2 in 5) a batch costs less evaluated exactly at once.
+[[gnu::always_inline]] inline bool mostly_near(std::size_t near, std::size_t count) {
+  return 5 * near > 2 * count;
+}
+
+// What hertz_mindlin_exact reads and what it writes, for moving lanes between batches.
+using LaneArray = double (ContactBatch::*)[ContactBatch::kCapacity];
+constexpr LaneArray kLawInputs[] = {
+    &ContactBatch::normal_x,         &ContactBatch::normal_y,
+    &ContactBatch::normal_z,         &ContactBatch::overlap_m,
+    &ContactBatch::velocity_x,       &ContactBatch::velocity_y,
+    &ContactBatch::velocity_z,       &ContactBatch::normal_spin_rad_per_s,
+    &ContactBatch::normal_stiffness, &ContactBatch::tangential_stiffness,
+    &ContactBatch::normal_damping,   &ContactBatch::tangential_damping,
+    &ContactBatch::moisture_force_N, &ContactBatch::history_x,
+    &ContactBatch::history_y,        &ContactBatch::history_z,
+    &ContactBatch::lever_first_m,    &ContactBatch::lever_second_m};
+constexpr LaneArray kLawOutputs[] = {
+    &ContactBatch::force_x,         &ContactBatch::force_y,         &ContactBatch::force_z,
+    &ContactBatch::torque_first_x,  &ContactBatch::torque_first_y,  &ContactBatch::torque_first_z,
+    &ContactBatch::torque_second_x, &ContactBatch::torque_second_y, &ContactBatch::torque_second_z,
+    &ContactBatch::history_x,       &ContactBatch::history_y,       &ContactBatch::history_z};
+
+void pack_law_lanes(ContactBatch& packed, const ContactBatch& b, const unsigned* lanes,
+                    std::size_t count) {
+  for (const LaneArray field : kLawInputs) {
+    for (std::size_t k = 0; k < count; ++k)
+      (packed.*field)[k] = (b.*field)[lanes[k]];
+  }
+}
+
+void unpack_law_lanes(ContactBatch& b, const ContactBatch& packed, const unsigned* lanes,
+                      std::size_t count) {
+  for (const LaneArray field : kLawOutputs) {
+    for (std::size_t k = 0; k < count; ++k)
+      (b.*field)[lanes[k]] = (packed.*field)[k];
+  }
+}
+}  // namespace
+
+void hertz_mindlin_batch(ContactBatch& b, std::size_t count, double friction, double dt_s,
+                         bool rotate_history, CoulombPath path) {
+  // Where most lanes slip (a moist bed, where the liquid bridges press the grains together
+  // and the lanes reach beyond contact, or a plate's loading), evaluating them twice costs more
+  // than the sticking pass saves: the whole batch goes to the exact law. Adaptively, which path
+  // a batch takes follows the previous batch of this thread (the pair order is spatial, so
+  // neighbouring batches are alike); every path gives the same bits.
+  thread_local bool mostly_near_limit = false;
+  alignas(64) double near_limit[ContactBatch::kCapacity];
+  if (path == CoulombPath::kExact || (path == CoulombPath::kAdaptive && mostly_near_limit)) {
+    hertz_mindlin_exact(b, count, friction, dt_s, rotate_history, near_limit);
+    std::size_t near = 0;
+    for (std::size_t l = 0; l < count; ++l)
+      near += near_limit[l] != 0.0;
+    mostly_near_limit = mostly_near(near, count);
+    return;
+  }
+  hertz_mindlin_sticking(b, count, friction, dt_s, rotate_history, near_limit);
+  unsigned lanes[ContactBatch::kCapacity];
+  std::size_t near = 0;
+  for (std::size_t l = 0; l < count; ++l) {
+    lanes[near] = static_cast<unsigned>(l);
+    near += near_limit[l] != 0.0;
+  }
+  mostly_near_limit = mostly_near(near, count);
+  if (near == 0)
+    return;
+  // The lanes near the Coulomb limit, packed into a batch of their own so that the exact law
+  // runs vectorised over them alone.
+  thread_local ContactBatch packed;
+  pack_law_lanes(packed, b, lanes, near);
+  hertz_mindlin_exact(packed, near, friction, dt_s, rotate_history, near_limit);
+  unpack_law_lanes(b, packed, lanes, near);
 }
 
 }  // namespace wetbase::sim

@@ -95,15 +95,25 @@ struct PairSources {
 };
 inline constexpr std::size_t kGhostRecordDoubles = 10;
 
+// How the lanes are filled: the machine's choice (below), the portable copy, or one kind of
+// hardware gather (only where pair_gather_supported says so; for tests and benchmarks).
+enum class PairGather { kMachine, kPortable, kAvx2, kAvx512 };
+bool pair_gather_supported(PairGather path);
+// Which fill kMachine runs here: "avx512", "avx2" or "portable" (the copy: chosen on AMD,
+// whose hardware gathers are slower, and where neither instruction set exists).
+const char* pair_gather_path();
+
 // Fills the gathered inputs of lanes [0, count) (delta, radii, velocities, spins, coefficients
 // and history) by each lane's first, second (or their ghosts), pair and history_slot index:
 // the same values as a lane-by-lane copy (data only moves; delta is the same subtraction),
-// loaded with AVX-512 or AVX2 gathers where the machine has them (chosen once at run time),
-// else by the portable copy.
-void gather_pair_inputs_batch(ContactBatch& batch, std::size_t count, const PairSources& from);
+// loaded with AVX-512 or AVX2 gathers on Intel machines that have them (chosen once at run
+// time), else by the portable copy.
+void gather_pair_inputs_batch(ContactBatch& batch, std::size_t count, const PairSources& from,
+                              PairGather path = PairGather::kMachine);
 // The same for delta and the radii alone (what contact_normal_batch reads): the moist pass's
 // lanes whose spheres are surely apart need no more.
-void gather_pair_positions_batch(ContactBatch& batch, std::size_t count, const PairSources& from);
+void gather_pair_positions_batch(ContactBatch& batch, std::size_t count, const PairSources& from,
+                                 PairGather path = PairGather::kMachine);
 
 // Lanes [0, count). Compiled for several instruction sets (SSE2, AVX2, AVX-512), chosen at run
 // time; none contracts into fused multiply-add, so every version rounds as the scalar path.
@@ -111,9 +121,16 @@ void contact_geometry_batch(ContactBatch& batch, std::size_t count);
 // The normal and the overlap alone, by the same operations as contact_geometry_batch (so the
 // same values): a gap lane's force is the moisture force along the normal.
 void contact_normal_batch(ContactBatch& batch, std::size_t count);
+// How hertz_mindlin_batch evaluates the Coulomb slip and cap; every path gives the same bits.
+// kStickingFirst: every lane without the slip reset's division and the cap's square root and
+// division, then again in full only the lanes within 1 % of the Coulomb limit (where few
+// lanes slip: a settled bed); kExact: every lane in full (where many slip: moist beds, the
+// loading); kAdaptive: each batch as the previous batch of the thread would have been best.
+enum class CoulombPath { kAdaptive, kStickingFirst, kExact };
+
 // rotate_history false: the stored overlap is summed as it is (DEMP-3D), see
 // hertz_mindlin_contact.
 void hertz_mindlin_batch(ContactBatch& batch, std::size_t count, double friction, double dt_s,
-                         bool rotate_history = true);
+                         bool rotate_history = true, CoulombPath path = CoulombPath::kAdaptive);
 
 }  // namespace wetbase::sim

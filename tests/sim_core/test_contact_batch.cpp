@@ -57,6 +57,10 @@ ScalarResult scalar_pair(const PairInput& p, const PairCoefficients& c, double m
   return out;
 }
 
+// hertz_mindlin_batch's ways through the Coulomb law, which must all give the same bits.
+constexpr CoulombPath kPaths[] = {CoulombPath::kAdaptive, CoulombPath::kStickingFirst,
+                                  CoulombPath::kExact};
+
 }  // namespace
 
 TEST_CASE("batched contact kernels equal the scalar kernel bit for bit", "[contact][batch]") {
@@ -105,34 +109,43 @@ TEST_CASE("batched contact kernels equal the scalar kernel bit for bit", "[conta
     contact_geometry_batch(batch, lanes);
     for (std::size_t l = 0; l < lanes; ++l)
       batch.moisture_force_N[l] = inputs[l].moisture;
-    hertz_mindlin_batch(batch, lanes, mu, dt, rotate);
-    for (std::size_t l = 0; l < lanes; ++l) {
-      const ScalarResult want = scalar_pair(inputs[l], c, mu, dt, rotate);
-      INFO("round " << round << " lane " << l << " overlap " << batch.overlap_m[l]);
-      const Vec3 force{batch.force_x[l], batch.force_y[l], batch.force_z[l]};
-      const Vec3 t1{batch.torque_first_x[l], batch.torque_first_y[l], batch.torque_first_z[l]};
-      const Vec3 t2{batch.torque_second_x[l], batch.torque_second_y[l], batch.torque_second_z[l]};
-      const Vec3 h{batch.history_x[l], batch.history_y[l], batch.history_z[l]};
-      const auto check = [](const Vec3& got, const Vec3& expected) {
-        CHECK(same_bits(got.x, expected.x));
-        CHECK(same_bits(got.y, expected.y));
-        CHECK(same_bits(got.z, expected.z));
-      };
-      check(force, want.force_on_second);
-      check(t1, want.torque_first);
-      check(t2, want.torque_second);
-      check(h, want.history);
-      if (batch.overlap_m[l] > 0.0) {
-        ++touching;
-        // Sliding: the stored spring alone sits on the Coulomb cap.
-        const double fn = dot(force, Vec3{batch.normal_x[l], batch.normal_y[l], batch.normal_z[l]});
-        const Vec3 ft = force - fn * Vec3{batch.normal_x[l], batch.normal_y[l], batch.normal_z[l]};
-        if (fn > 0.0 && norm(ft) > (1.0 - 1e-9) * mu * fn)
-          ++slipping;
-        if (inputs[l].history.x == 0.0)
-          ++fresh;
-      } else {
-        ++gaps;
+    const ContactBatch prepared = batch;
+    for (const CoulombPath path : kPaths) {
+      batch = prepared;
+      hertz_mindlin_batch(batch, lanes, mu, dt, rotate, path);
+      for (std::size_t l = 0; l < lanes; ++l) {
+        const ScalarResult want = scalar_pair(inputs[l], c, mu, dt, rotate);
+        INFO("round " << round << " path " << static_cast<int>(path) << " lane " << l << " overlap "
+                      << batch.overlap_m[l]);
+        const Vec3 force{batch.force_x[l], batch.force_y[l], batch.force_z[l]};
+        const Vec3 t1{batch.torque_first_x[l], batch.torque_first_y[l], batch.torque_first_z[l]};
+        const Vec3 t2{batch.torque_second_x[l], batch.torque_second_y[l], batch.torque_second_z[l]};
+        const Vec3 h{batch.history_x[l], batch.history_y[l], batch.history_z[l]};
+        const auto check = [](const Vec3& got, const Vec3& expected) {
+          CHECK(same_bits(got.x, expected.x));
+          CHECK(same_bits(got.y, expected.y));
+          CHECK(same_bits(got.z, expected.z));
+        };
+        check(force, want.force_on_second);
+        check(t1, want.torque_first);
+        check(t2, want.torque_second);
+        check(h, want.history);
+        if (path != CoulombPath::kAdaptive)
+          continue;  // counted once
+        if (batch.overlap_m[l] > 0.0) {
+          ++touching;
+          // Sliding: the stored spring alone sits on the Coulomb cap.
+          const double fn =
+              dot(force, Vec3{batch.normal_x[l], batch.normal_y[l], batch.normal_z[l]});
+          const Vec3 ft =
+              force - fn * Vec3{batch.normal_x[l], batch.normal_y[l], batch.normal_z[l]};
+          if (fn > 0.0 && norm(ft) > (1.0 - 1e-9) * mu * fn)
+            ++slipping;
+          if (inputs[l].history.x == 0.0)
+            ++fresh;
+        } else {
+          ++gaps;
+        }
       }
     }
   }
@@ -141,6 +154,96 @@ TEST_CASE("batched contact kernels equal the scalar kernel bit for bit", "[conta
   CHECK(gaps > 200);
   CHECK(slipping > 50);
   CHECK(fresh > 50);
+}
+
+// hertz_mindlin_batch can evaluate lanes that surely stick without the slip and cap
+// arithmetic and the rest again in full (CoulombPath::kStickingFirst); a lane on either side of the
+// Coulomb limit, down to one ulp of history, must come out as the scalar kernel gives it. Three
+// batches: the spring force swept from 0.95 to 1.02 of mu F_n, with a tangential velocity (so that
+// a lane can stick yet be capped), and two of single-ulp steps of the history across the limit.
+TEST_CASE("lanes at the Coulomb limit equal the scalar kernel bit for bit", "[contact][batch]") {
+  const double dt = 1e-6, mu = 0.4, ri = 0.006, rj = 0.004, overlap = 4e-5;
+  const PairCoefficients c = pair_coefficients(kGranite, ri, sphere_mass_kg(kGranite, ri), kGranite,
+                                               rj, sphere_mass_kg(kGranite, rj), 0.07);
+  const Vec3 xi{0.01, -0.02, 0.03}, xj = xi + Vec3{ri + rj - overlap, 0.0, 0.0};
+  // The overlap as the geometry kernel computes it from the centres (it differs from
+  // `overlap` by rounding, far more than the ulp steps below).
+  ContactBatch probe;
+  probe.delta_x[0] = xj.x - xi.x;
+  probe.delta_y[0] = xj.y - xi.y;
+  probe.delta_z[0] = xj.z - xi.z;
+  probe.radius_first_m[0] = ri;
+  probe.radius_second_m[0] = rj;
+  probe.set_motion(0, {}, {}, {}, {});
+  contact_geometry_batch(probe, 1);
+  const double kernel_overlap = probe.overlap_m[0], sqrt_overlap = std::sqrt(kernel_overlap);
+  const double limit_history =  // |history| at which the spring force alone is mu F_n
+      mu * (c.normal_stiffness * kernel_overlap * sqrt_overlap) /
+      (c.tangential_stiffness * sqrt_overlap);
+  int below = 0, above = 0;
+  for (int round = 0; round < 3; ++round) {
+    ContactBatch batch;
+    std::vector<PairInput> inputs;
+    const std::size_t lanes = ContactBatch::kCapacity;
+    double ulp_history = limit_history;
+    for (int k = 0; k < 32; ++k)
+      ulp_history = std::nextafter(ulp_history, 0.0);
+    for (std::size_t l = 0; l < lanes; ++l) {
+      PairInput p{};
+      p.ri = ri;
+      p.rj = rj;
+      p.xi = xi;
+      p.xj = xj;
+      double history = 0.0;
+      if (round == 0) {
+        history = limit_history * (0.95 + 0.07 * static_cast<double>(l) / (lanes - 1));
+        p.vj = {0.0, 2e-3, 0.0};
+      } else {
+        history = ulp_history;
+        ulp_history = std::nextafter(ulp_history, 1.0);
+      }
+      p.history = round == 2 ? Vec3{0.0, 0.6 * history, -0.8 * history} : Vec3{0.0, history, 0.0};
+      inputs.push_back(p);
+      batch.delta_x[l] = p.xj.x - p.xi.x;
+      batch.delta_y[l] = p.xj.y - p.xi.y;
+      batch.delta_z[l] = p.xj.z - p.xi.z;
+      batch.radius_first_m[l] = p.ri;
+      batch.radius_second_m[l] = p.rj;
+      batch.set_motion(l, p.vi, p.wi, p.vj, p.wj);
+      batch.set_law_inputs(l, c, p.history);
+    }
+    contact_geometry_batch(batch, lanes);
+    for (std::size_t l = 0; l < lanes; ++l)
+      batch.moisture_force_N[l] = 0.0;
+    const ContactBatch prepared = batch;
+    for (const CoulombPath path : kPaths) {
+      batch = prepared;
+      hertz_mindlin_batch(batch, lanes, mu, dt, true, path);
+      for (std::size_t l = 0; l < lanes; ++l) {
+        const ScalarResult want = scalar_pair(inputs[l], c, mu, dt, true);
+        INFO("round " << round << " path " << static_cast<int>(path) << " lane " << l);
+        const double got[] = {
+            batch.force_x[l],         batch.force_y[l],         batch.force_z[l],
+            batch.torque_first_x[l],  batch.torque_first_y[l],  batch.torque_first_z[l],
+            batch.torque_second_x[l], batch.torque_second_y[l], batch.torque_second_z[l],
+            batch.history_x[l],       batch.history_y[l],       batch.history_z[l]};
+        const Vec3 expected[] = {want.force_on_second, want.torque_first, want.torque_second,
+                                 want.history};
+        for (int v = 0; v < 4; ++v) {
+          CHECK(same_bits(got[3 * v], expected[v].x));
+          CHECK(same_bits(got[3 * v + 1], expected[v].y));
+          CHECK(same_bits(got[3 * v + 2], expected[v].z));
+        }
+        // A slipping lane's history is reset (it differs from the sticking update, which adds
+        // dt v_t = 0 to it in the ulp rounds).
+        if (round > 0 && path == CoulombPath::kAdaptive)
+          (same_bits(want.history.y, inputs[l].history.y) ? below : above) += 1;
+      }
+    }
+  }
+  // The ulp rounds straddle the limit: lanes stick and lanes slip.
+  CHECK(below > 0);
+  CHECK(above > 0);
 }
 
 // The dry pair pass hands every listed pair to the kernels without a distance test
@@ -185,7 +288,8 @@ TEST_CASE("dry lanes apart or with coincident centres carry nothing", "[contact]
 }
 
 TEST_CASE("lanes filled by gathers hold what the pair-by-pair copy writes", "[contact][batch]") {
-  // gather_pair_inputs_batch (AVX-512, AVX2 or portable, whichever this machine runs) against
+  // gather_pair_inputs_batch (the machine's choice, then each of AVX-512, AVX2 and the portable
+  // copy that this machine and build can run) against
   // set_motion / set_law_inputs and the pair pass's delta: every batch length from 1 to the
   // capacity, so that the masked and the portable tails run, over scattered indices, with a
   // fifth of the particles read from ghost records (first, second, or both, as the cross
@@ -226,108 +330,117 @@ TEST_CASE("lanes filled by gathers hold what the pair-by-pair copy writes", "[co
   // nothing else written (a sentinel in the velocities and the spins survives).
   int positions_mismatched = 0, positions_compared = 0, written_beyond = 0;
   constexpr double kSentinel = 12345.678;
-  // Without ghost records (one block) no lane may name a ghost, and none is looked for.
-  for (const bool with_ghosts : {true, false}) {
-    const PairSources from{x.data(),
-                           v.data(),
-                           w.data(),
-                           r.data(),
-                           with_ghosts ? ghosts.data() : nullptr,
-                           coefficients.data(),
-                           history.data()};
-    for (std::size_t count = 1; count <= ContactBatch::kCapacity; ++count) {
-      static ContactBatch gathered, copied, positions;
-      for (std::size_t l = 0; l < count; ++l) {
-        const unsigned i = particle(rng), j = particle(rng), k = pair(rng), h = slot(rng);
-        const unsigned gi = with_ghosts && is_ghost(rng) ? ghost_index(rng) : kNoGhost;
-        const unsigned gj = with_ghosts && is_ghost(rng) ? ghost_index(rng) : kNoGhost;
-        ghost_lanes += (gi != kNoGhost) + (gj != kNoGhost);
-        gathered.first[l] = i;
-        gathered.second[l] = j;
-        // Without records the ghost indices are not read: stale values must not matter.
-        gathered.first_ghost[l] = with_ghosts ? gi : ghost_index(rng);
-        gathered.second_ghost[l] = with_ghosts ? gj : ghost_index(rng);
-        gathered.pair[l] = k;
-        gathered.history_slot[l] = h;
-        const Particle a = gi == kNoGhost ? Particle{x[i], v[i], w[i], r[i]} : ghost(gi);
-        const Particle b = gj == kNoGhost ? Particle{x[j], v[j], w[j], r[j]} : ghost(gj);
-        const Vec3 delta = b.x - a.x;
-        copied.delta_x[l] = delta.x;
-        copied.delta_y[l] = delta.y;
-        copied.delta_z[l] = delta.z;
-        copied.radius_first_m[l] = a.r;
-        copied.radius_second_m[l] = b.r;
-        copied.set_motion(l, a.v, a.w, b.v, b.w);
-        copied.set_law_inputs(l, coefficients[k], history[h]);
-      }
-      gather_pair_inputs_batch(gathered, count, from);
-      positions = gathered;
-      for (std::size_t l = 0; l < count; ++l) {
-        positions.delta_x[l] = positions.delta_y[l] = positions.delta_z[l] = kSentinel;
-        positions.radius_first_m[l] = positions.radius_second_m[l] = kSentinel;
-        positions.velocity_first_x[l] = positions.spin_second_z[l] = kSentinel;
-        positions.normal_stiffness[l] = positions.history_z[l] = kSentinel;
-      }
-      gather_pair_positions_batch(positions, count, from);
-      contact_normal_batch(positions, count);
-      contact_geometry_batch(gathered, count);
-      for (std::size_t l = 0; l < count; ++l) {
-        for (const auto& [got, want] : {std::pair{positions.delta_x[l], copied.delta_x[l]},
-                                        {positions.delta_y[l], copied.delta_y[l]},
-                                        {positions.delta_z[l], copied.delta_z[l]},
-                                        {positions.radius_first_m[l], copied.radius_first_m[l]},
-                                        {positions.radius_second_m[l], copied.radius_second_m[l]},
-                                        {positions.normal_x[l], gathered.normal_x[l]},
-                                        {positions.normal_y[l], gathered.normal_y[l]},
-                                        {positions.normal_z[l], gathered.normal_z[l]},
-                                        {positions.overlap_m[l], gathered.overlap_m[l]}}) {
-          positions_mismatched += same_bits(got, want) ? 0 : 1;
-          ++positions_compared;
-        }
-        for (const double left : {positions.velocity_first_x[l], positions.spin_second_z[l],
-                                  positions.normal_stiffness[l], positions.history_z[l]})
-          written_beyond += left == kSentinel ? 0 : 1;
-      }
-      const auto inputs = [](const ContactBatch& b) {
-        return std::vector<const double*>{b.delta_x,
-                                          b.delta_y,
-                                          b.delta_z,
-                                          b.radius_first_m,
-                                          b.radius_second_m,
-                                          b.velocity_first_x,
-                                          b.velocity_first_y,
-                                          b.velocity_first_z,
-                                          b.velocity_second_x,
-                                          b.velocity_second_y,
-                                          b.velocity_second_z,
-                                          b.spin_first_x,
-                                          b.spin_first_y,
-                                          b.spin_first_z,
-                                          b.spin_second_x,
-                                          b.spin_second_y,
-                                          b.spin_second_z,
-                                          b.normal_stiffness,
-                                          b.tangential_stiffness,
-                                          b.normal_damping,
-                                          b.tangential_damping,
-                                          b.history_x,
-                                          b.history_y,
-                                          b.history_z};
-      };
-      const auto a = inputs(gathered), b = inputs(copied);
-      for (std::size_t f = 0; f < a.size(); ++f) {
+  int paths_run = 0;
+  for (const PairGather path :
+       {PairGather::kMachine, PairGather::kPortable, PairGather::kAvx2, PairGather::kAvx512}) {
+    if (!pair_gather_supported(path))
+      continue;
+    ++paths_run;
+    // Without ghost records (one block) no lane may name a ghost, and none is looked for.
+    for (const bool with_ghosts : {true, false}) {
+      const PairSources from{x.data(),
+                             v.data(),
+                             w.data(),
+                             r.data(),
+                             with_ghosts ? ghosts.data() : nullptr,
+                             coefficients.data(),
+                             history.data()};
+      for (std::size_t count = 1; count <= ContactBatch::kCapacity; ++count) {
+        static ContactBatch gathered, copied, positions;
         for (std::size_t l = 0; l < count; ++l) {
-          mismatched += same_bits(a[f][l], b[f][l]) ? 0 : 1;
-          ++compared;
+          const unsigned i = particle(rng), j = particle(rng), k = pair(rng), h = slot(rng);
+          const unsigned gi = with_ghosts && is_ghost(rng) ? ghost_index(rng) : kNoGhost;
+          const unsigned gj = with_ghosts && is_ghost(rng) ? ghost_index(rng) : kNoGhost;
+          ghost_lanes += (gi != kNoGhost) + (gj != kNoGhost);
+          gathered.first[l] = i;
+          gathered.second[l] = j;
+          // Without records the ghost indices are not read: stale values must not matter.
+          gathered.first_ghost[l] = with_ghosts ? gi : ghost_index(rng);
+          gathered.second_ghost[l] = with_ghosts ? gj : ghost_index(rng);
+          gathered.pair[l] = k;
+          gathered.history_slot[l] = h;
+          const Particle a = gi == kNoGhost ? Particle{x[i], v[i], w[i], r[i]} : ghost(gi);
+          const Particle b = gj == kNoGhost ? Particle{x[j], v[j], w[j], r[j]} : ghost(gj);
+          const Vec3 delta = b.x - a.x;
+          copied.delta_x[l] = delta.x;
+          copied.delta_y[l] = delta.y;
+          copied.delta_z[l] = delta.z;
+          copied.radius_first_m[l] = a.r;
+          copied.radius_second_m[l] = b.r;
+          copied.set_motion(l, a.v, a.w, b.v, b.w);
+          copied.set_law_inputs(l, coefficients[k], history[h]);
+        }
+        gather_pair_inputs_batch(gathered, count, from, path);
+        positions = gathered;
+        for (std::size_t l = 0; l < count; ++l) {
+          positions.delta_x[l] = positions.delta_y[l] = positions.delta_z[l] = kSentinel;
+          positions.radius_first_m[l] = positions.radius_second_m[l] = kSentinel;
+          positions.velocity_first_x[l] = positions.spin_second_z[l] = kSentinel;
+          positions.normal_stiffness[l] = positions.history_z[l] = kSentinel;
+        }
+        gather_pair_positions_batch(positions, count, from, path);
+        contact_normal_batch(positions, count);
+        contact_geometry_batch(gathered, count);
+        for (std::size_t l = 0; l < count; ++l) {
+          for (const auto& [got, want] : {std::pair{positions.delta_x[l], copied.delta_x[l]},
+                                          {positions.delta_y[l], copied.delta_y[l]},
+                                          {positions.delta_z[l], copied.delta_z[l]},
+                                          {positions.radius_first_m[l], copied.radius_first_m[l]},
+                                          {positions.radius_second_m[l], copied.radius_second_m[l]},
+                                          {positions.normal_x[l], gathered.normal_x[l]},
+                                          {positions.normal_y[l], gathered.normal_y[l]},
+                                          {positions.normal_z[l], gathered.normal_z[l]},
+                                          {positions.overlap_m[l], gathered.overlap_m[l]}}) {
+            positions_mismatched += same_bits(got, want) ? 0 : 1;
+            ++positions_compared;
+          }
+          for (const double left : {positions.velocity_first_x[l], positions.spin_second_z[l],
+                                    positions.normal_stiffness[l], positions.history_z[l]})
+            written_beyond += left == kSentinel ? 0 : 1;
+        }
+        const auto inputs = [](const ContactBatch& b) {
+          return std::vector<const double*>{b.delta_x,
+                                            b.delta_y,
+                                            b.delta_z,
+                                            b.radius_first_m,
+                                            b.radius_second_m,
+                                            b.velocity_first_x,
+                                            b.velocity_first_y,
+                                            b.velocity_first_z,
+                                            b.velocity_second_x,
+                                            b.velocity_second_y,
+                                            b.velocity_second_z,
+                                            b.spin_first_x,
+                                            b.spin_first_y,
+                                            b.spin_first_z,
+                                            b.spin_second_x,
+                                            b.spin_second_y,
+                                            b.spin_second_z,
+                                            b.normal_stiffness,
+                                            b.tangential_stiffness,
+                                            b.normal_damping,
+                                            b.tangential_damping,
+                                            b.history_x,
+                                            b.history_y,
+                                            b.history_z};
+        };
+        const auto a = inputs(gathered), b = inputs(copied);
+        for (std::size_t f = 0; f < a.size(); ++f) {
+          for (std::size_t l = 0; l < count; ++l) {
+            mismatched += same_bits(a[f][l], b[f][l]) ? 0 : 1;
+            ++compared;
+          }
         }
       }
     }
   }
-  INFO(compared << " lane values compared, " << ghost_lanes << " ghost reads");
-  CHECK(compared == 2 * 24 * 64 * 65 / 2);
-  CHECK(ghost_lanes > 400);  // about 0.2 x 2 x 2,080 lanes
+  INFO(compared << " lane values compared, " << ghost_lanes << " ghost reads, " << paths_run
+                << " fills");
+  CHECK(paths_run >= 2);  // the machine's choice and the portable copy, at least
+  CHECK(compared == paths_run * 2 * 24 * 64 * 65 / 2);
+  CHECK(ghost_lanes > paths_run * 400);  // about 0.2 x 2 x 2,080 lanes per fill
   CHECK(mismatched == 0);
-  CHECK(positions_compared == 2 * 9 * 64 * 65 / 2);
+  CHECK(positions_compared == paths_run * 2 * 9 * 64 * 65 / 2);
   CHECK(positions_mismatched == 0);
   CHECK(written_beyond == 0);
 }
