@@ -57,9 +57,50 @@ ScalarResult scalar_pair(const PairInput& p, const PairCoefficients& c, double m
   return out;
 }
 
-// hertz_mindlin_batch's ways through the Coulomb law, which must all give the same bits.
-constexpr CoulombPath kPaths[] = {CoulombPath::kAdaptive, CoulombPath::kStickingFirst,
-                                  CoulombPath::kExact};
+// Lane l's gathered inputs, as the pair pass fills them.
+void set_lane(ContactBatch& batch, std::size_t l, const PairInput& p, const PairCoefficients& c) {
+  batch.delta_x[l] = p.xj.x - p.xi.x;
+  batch.delta_y[l] = p.xj.y - p.xi.y;
+  batch.delta_z[l] = p.xj.z - p.xi.z;
+  batch.radius_first_m[l] = p.ri;
+  batch.radius_second_m[l] = p.rj;
+  batch.set_motion(l, p.vi, p.wi, p.vj, p.wj);
+  batch.set_law_inputs(l, c, p.history);
+}
+
+// Runs the prepared lanes through every CoulombPath and checks each output against the scalar
+// kernel bit for bit; leaves the adaptive path's outputs in batch; returns the scalar results.
+std::vector<ScalarResult> run_paths_against_scalar(ContactBatch& batch, std::size_t lanes,
+                                                   const std::vector<PairInput>& inputs,
+                                                   const PairCoefficients& c, double mu, double dt,
+                                                   bool rotate, int round) {
+  std::vector<ScalarResult> want;
+  for (std::size_t l = 0; l < lanes; ++l)
+    want.push_back(scalar_pair(inputs[l], c, mu, dt, rotate));
+  const ContactBatch prepared = batch;
+  for (const CoulombPath path :
+       {CoulombPath::kStickingFirst, CoulombPath::kExact, CoulombPath::kAdaptive}) {
+    batch = prepared;
+    hertz_mindlin_batch(batch, lanes, mu, dt, rotate, path);
+    for (std::size_t l = 0; l < lanes; ++l) {
+      INFO("round " << round << " path " << static_cast<int>(path) << " lane " << l << " overlap "
+                    << batch.overlap_m[l]);
+      const double got[] = {
+          batch.force_x[l],         batch.force_y[l],         batch.force_z[l],
+          batch.torque_first_x[l],  batch.torque_first_y[l],  batch.torque_first_z[l],
+          batch.torque_second_x[l], batch.torque_second_y[l], batch.torque_second_z[l],
+          batch.history_x[l],       batch.history_y[l],       batch.history_z[l]};
+      const Vec3 expected[] = {want[l].force_on_second, want[l].torque_first, want[l].torque_second,
+                               want[l].history};
+      for (int v = 0; v < 4; ++v) {
+        CHECK(same_bits(got[3 * v], expected[v].x));
+        CHECK(same_bits(got[3 * v + 1], expected[v].y));
+        CHECK(same_bits(got[3 * v + 2], expected[v].z));
+      }
+    }
+  }
+  return want;
+}
 
 }  // namespace
 
@@ -98,54 +139,25 @@ TEST_CASE("batched contact kernels equal the scalar kernel bit for bit", "[conta
       p.history = kind == 0 ? Vec3{} : vec(kind == 1 ? 1e-7 : 1e-4);
       p.moisture = l % 4 == 0 ? 0.0 : 0.05 * (1.0 + unit(rng));
       inputs.push_back(p);
-      batch.delta_x[l] = p.xj.x - p.xi.x;
-      batch.delta_y[l] = p.xj.y - p.xi.y;
-      batch.delta_z[l] = p.xj.z - p.xi.z;
-      batch.radius_first_m[l] = p.ri;
-      batch.radius_second_m[l] = p.rj;
-      batch.set_motion(l, p.vi, p.wi, p.vj, p.wj);
-      batch.set_law_inputs(l, c, p.history);
+      set_lane(batch, l, p, c);
     }
     contact_geometry_batch(batch, lanes);
     for (std::size_t l = 0; l < lanes; ++l)
       batch.moisture_force_N[l] = inputs[l].moisture;
-    const ContactBatch prepared = batch;
-    for (const CoulombPath path : kPaths) {
-      batch = prepared;
-      hertz_mindlin_batch(batch, lanes, mu, dt, rotate, path);
-      for (std::size_t l = 0; l < lanes; ++l) {
-        const ScalarResult want = scalar_pair(inputs[l], c, mu, dt, rotate);
-        INFO("round " << round << " path " << static_cast<int>(path) << " lane " << l << " overlap "
-                      << batch.overlap_m[l]);
+    run_paths_against_scalar(batch, lanes, inputs, c, mu, dt, rotate, round);
+    for (std::size_t l = 0; l < lanes; ++l) {
+      if (batch.overlap_m[l] > 0.0) {
+        ++touching;
+        // Sliding: the stored spring alone sits on the Coulomb cap.
+        const Vec3 n{batch.normal_x[l], batch.normal_y[l], batch.normal_z[l]};
         const Vec3 force{batch.force_x[l], batch.force_y[l], batch.force_z[l]};
-        const Vec3 t1{batch.torque_first_x[l], batch.torque_first_y[l], batch.torque_first_z[l]};
-        const Vec3 t2{batch.torque_second_x[l], batch.torque_second_y[l], batch.torque_second_z[l]};
-        const Vec3 h{batch.history_x[l], batch.history_y[l], batch.history_z[l]};
-        const auto check = [](const Vec3& got, const Vec3& expected) {
-          CHECK(same_bits(got.x, expected.x));
-          CHECK(same_bits(got.y, expected.y));
-          CHECK(same_bits(got.z, expected.z));
-        };
-        check(force, want.force_on_second);
-        check(t1, want.torque_first);
-        check(t2, want.torque_second);
-        check(h, want.history);
-        if (path != CoulombPath::kAdaptive)
-          continue;  // counted once
-        if (batch.overlap_m[l] > 0.0) {
-          ++touching;
-          // Sliding: the stored spring alone sits on the Coulomb cap.
-          const double fn =
-              dot(force, Vec3{batch.normal_x[l], batch.normal_y[l], batch.normal_z[l]});
-          const Vec3 ft =
-              force - fn * Vec3{batch.normal_x[l], batch.normal_y[l], batch.normal_z[l]};
-          if (fn > 0.0 && norm(ft) > (1.0 - 1e-9) * mu * fn)
-            ++slipping;
-          if (inputs[l].history.x == 0.0)
-            ++fresh;
-        } else {
-          ++gaps;
-        }
+        const double fn = dot(force, n);
+        if (fn > 0.0 && norm(force - fn * n) > (1.0 - 1e-9) * mu * fn)
+          ++slipping;
+        if (inputs[l].history.x == 0.0)
+          ++fresh;
+      } else {
+        ++gaps;
       }
     }
   }
@@ -204,42 +216,17 @@ TEST_CASE("lanes at the Coulomb limit equal the scalar kernel bit for bit", "[co
       }
       p.history = round == 2 ? Vec3{0.0, 0.6 * history, -0.8 * history} : Vec3{0.0, history, 0.0};
       inputs.push_back(p);
-      batch.delta_x[l] = p.xj.x - p.xi.x;
-      batch.delta_y[l] = p.xj.y - p.xi.y;
-      batch.delta_z[l] = p.xj.z - p.xi.z;
-      batch.radius_first_m[l] = p.ri;
-      batch.radius_second_m[l] = p.rj;
-      batch.set_motion(l, p.vi, p.wi, p.vj, p.wj);
-      batch.set_law_inputs(l, c, p.history);
+      set_lane(batch, l, p, c);
     }
     contact_geometry_batch(batch, lanes);
     for (std::size_t l = 0; l < lanes; ++l)
       batch.moisture_force_N[l] = 0.0;
-    const ContactBatch prepared = batch;
-    for (const CoulombPath path : kPaths) {
-      batch = prepared;
-      hertz_mindlin_batch(batch, lanes, mu, dt, true, path);
-      for (std::size_t l = 0; l < lanes; ++l) {
-        const ScalarResult want = scalar_pair(inputs[l], c, mu, dt, true);
-        INFO("round " << round << " path " << static_cast<int>(path) << " lane " << l);
-        const double got[] = {
-            batch.force_x[l],         batch.force_y[l],         batch.force_z[l],
-            batch.torque_first_x[l],  batch.torque_first_y[l],  batch.torque_first_z[l],
-            batch.torque_second_x[l], batch.torque_second_y[l], batch.torque_second_z[l],
-            batch.history_x[l],       batch.history_y[l],       batch.history_z[l]};
-        const Vec3 expected[] = {want.force_on_second, want.torque_first, want.torque_second,
-                                 want.history};
-        for (int v = 0; v < 4; ++v) {
-          CHECK(same_bits(got[3 * v], expected[v].x));
-          CHECK(same_bits(got[3 * v + 1], expected[v].y));
-          CHECK(same_bits(got[3 * v + 2], expected[v].z));
-        }
-        // A slipping lane's history is reset (it differs from the sticking update, which adds
-        // dt v_t = 0 to it in the ulp rounds).
-        if (round > 0 && path == CoulombPath::kAdaptive)
-          (same_bits(want.history.y, inputs[l].history.y) ? below : above) += 1;
-      }
-    }
+    const std::vector<ScalarResult> want =
+        run_paths_against_scalar(batch, lanes, inputs, c, mu, dt, true, round);
+    // A slipping lane's history is reset (it differs from the sticking update, which adds
+    // dt v_t = 0 to it in the ulp rounds).
+    for (std::size_t l = 0; round > 0 && l < lanes; ++l)
+      (same_bits(want[l].history.y, inputs[l].history.y) ? below : above) += 1;
   }
   // The ulp rounds straddle the limit: lanes stick and lanes slip.
   CHECK(below > 0);
