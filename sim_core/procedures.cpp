@@ -507,17 +507,17 @@ std::optional<PresetFigures> preset_figures(TestKind kind, const std::string& pr
     return f;
   }
   if (preset == "report") {
-    // The LWD: seeds 1-3; the DCP: seeds 1 and 2 (seed 3 to finish).
-    f.seeds = lwd ? 3 : 2;
-    f.mean = lwd ? 421.7 : 7.01;
-    f.seed_sd_percent = lwd ? 6.0 : 1.2;
+    // Seeds 1-3 of each.
+    f.seeds = 3;
+    f.mean = lwd ? 421.7 : 7.94;
+    f.seed_sd_percent = lwd ? 6.0 : 20.3;
     f.wall_s_min = lwd ? 10800.9 : 9516.8;
-    f.wall_s_max = lwd ? 16829.6 : 18031.2;
+    f.wall_s_max = lwd ? 16829.6 : 27874.3;
     f.source = std::string("bench/results/report/report-") +
                (lwd ? "lwd-dry-s1.json, -s2.json and -s3.json (2026-12-14, 1-2 threads on shared "
                       "machines"
-                    : "dcp-dry-s1.json and -s2.json (2026-12-14 and -17, 1-2 threads on shared "
-                      "machines") +
+                    : "dcp-dry-s1.json, -s2.json and -s3.json (2026-12-14 and -17, 1-2 threads on "
+                      "shared machines; seed 3's wall includes 1 h 51 min stopped with SIGSTOP") +
                "; the protocol's phases); step and settle errors of the whole protocol not "
                "measured at this size" +
                (lwd ? " (load cycles branched from formed specimens, bench/results/report-branch/: "
