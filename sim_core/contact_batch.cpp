@@ -277,9 +277,9 @@ int machine_gather_level() {
 #ifdef WETBASE_GATHER_INTRINSICS
   if (__builtin_cpu_is("amd"))
     return 0;
-  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl"))
+  if (pair_gather_supported(PairGather::kAvx512))
     return 2;
-  return __builtin_cpu_supports("avx2") ? 1 : 0;
+  return pair_gather_supported(PairGather::kAvx2) ? 1 : 0;
 #else
   return 0;
 #endif

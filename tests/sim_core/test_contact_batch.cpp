@@ -181,12 +181,12 @@ TEST_CASE("lanes at the Coulomb limit equal the scalar kernel bit for bit", "[co
   // The overlap as the geometry kernel computes it from the centres (it differs from
   // `overlap` by rounding, far more than the ulp steps below).
   ContactBatch probe;
-  probe.delta_x[0] = xj.x - xi.x;
-  probe.delta_y[0] = xj.y - xi.y;
-  probe.delta_z[0] = xj.z - xi.z;
-  probe.radius_first_m[0] = ri;
-  probe.radius_second_m[0] = rj;
-  probe.set_motion(0, {}, {}, {}, {});
+  PairInput centres{};
+  centres.xi = xi;
+  centres.xj = xj;
+  centres.ri = ri;
+  centres.rj = rj;
+  set_lane(probe, 0, centres, c);
   contact_geometry_batch(probe, 1);
   const double kernel_overlap = probe.overlap_m[0], sqrt_overlap = std::sqrt(kernel_overlap);
   const double limit_history =  // |history| at which the spring force alone is mu F_n
