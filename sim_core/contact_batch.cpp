@@ -267,37 +267,128 @@ WETBASE_AVX2 void gather_avx2(ContactBatch& b, std::size_t count, const PairInpu
   }
   gather_portable<kMotion>(b, whole, count, in);
 }
+
+// AVX2 without the hardware gathers: each lane's vector (three components, or the four
+// coefficients) is one load, and four lanes are transposed in registers into the lane arrays.
+// The four-double load of a Vec3 would read past the last particle's, so it is masked.
+WETBASE_AVX2 inline __m256d load_three(const double* p) {
+  return _mm256_maskload_pd(p, _mm256_setr_epi64x(-1, -1, -1, 0));
+}
+// Rows (x, y, z, w) of lanes 0..3 into columns: x of the four lanes, y, z (and w).
+struct Columns4 {
+  __m256d c[4];
+};
+WETBASE_AVX2 inline Columns4 transpose4(__m256d r0, __m256d r1, __m256d r2, __m256d r3) {
+  const __m256d xz01 = _mm256_unpacklo_pd(r0, r1), yw01 = _mm256_unpackhi_pd(r0, r1);
+  const __m256d xz23 = _mm256_unpacklo_pd(r2, r3), yw23 = _mm256_unpackhi_pd(r2, r3);
+  return {{_mm256_permute2f128_pd(xz01, xz23, 0x20), _mm256_permute2f128_pd(yw01, yw23, 0x20),
+           _mm256_permute2f128_pd(xz01, xz23, 0x31), _mm256_permute2f128_pd(yw01, yw23, 0x31)}};
+}
+WETBASE_AVX2 inline Columns4 load_threes(const double* const (&at)[4]) {
+  return transpose4(load_three(at[0]), load_three(at[1]), load_three(at[2]), load_three(at[3]));
+}
+// Where lane k's particle (or its ghost record) keeps its position, velocity, spin and radius,
+// relative to one base pointer per lane: the particle arrays and the records differ in layout,
+// so each field has its own base.
+struct Side4 {
+  const double* position[4];
+  const double* velocity[4];
+  const double* spin[4];
+  const double* radius[4];
+};
+template <bool kGhosts>
+inline Side4 side_four(const PairInputs& in, const unsigned* particle, const unsigned* ghost) {
+  Side4 s;
+  for (int k = 0; k < 4; ++k) {
+    if (kGhosts && ghost[k] != kNoGhost) {
+      const double* record = in.ghost + std::size_t{ghost[k]} * kGhostRecordDoubles;
+      s.position[k] = record + kGhostPosition;
+      s.velocity[k] = record + kGhostVelocity;
+      s.spin[k] = record + kGhostSpin;
+      s.radius[k] = record + kGhostRadius;
+    } else {
+      const std::size_t at = 3 * std::size_t{particle[k]};
+      s.position[k] = in.position + at;
+      s.velocity[k] = in.velocity + at;
+      s.spin[k] = in.spin + at;
+      s.radius[k] = in.radius + particle[k];
+    }
+  }
+  return s;
+}
+WETBASE_AVX2 inline void store_columns3(double* const (&to)[3], std::size_t l, const Columns4& c) {
+  for (int d = 0; d < 3; ++d)
+    _mm256_storeu_pd(to[d] + l, c.c[d]);
+}
+WETBASE_AVX2 inline __m256d load_radii(const Side4& s) {
+  return _mm256_setr_pd(*s.radius[0], *s.radius[1], *s.radius[2], *s.radius[3]);
+}
+// Whole groups of four; the last few lanes by the portable copy.
+template <bool kGhosts, bool kMotion>
+WETBASE_AVX2 void gather_transposed(ContactBatch& b, std::size_t count, const PairInputs& in) {
+  const LaneFields f(b);
+  const std::size_t whole = count / 4 * 4;
+  // The coefficients and histories are where the fill waited most (loads of the listed pairs'
+  // arrays, which the lanes visit sparsely); asking for all of the batch's lines first lets
+  // their misses overlap (docs/performance.md).
+  if constexpr (kMotion) {
+    for (std::size_t l = 0; l < count; ++l) {
+      __builtin_prefetch(in.coefficients + 4 * std::size_t{b.pair[l]});
+      __builtin_prefetch(in.history + 3 * std::size_t{b.history_slot[l]});
+    }
+  }
+  for (std::size_t l = 0; l < whole; l += 4) {
+    const Side4 i = side_four<kGhosts>(in, b.first + l, b.first_ghost + l);
+    const Side4 j = side_four<kGhosts>(in, b.second + l, b.second_ghost + l);
+    const Columns4 xi = load_threes(i.position), xj = load_threes(j.position);
+    for (int d = 0; d < 3; ++d)
+      _mm256_storeu_pd(f.delta[d] + l, _mm256_sub_pd(xj.c[d], xi.c[d]));
+    _mm256_storeu_pd(b.radius_first_m + l, load_radii(i));
+    _mm256_storeu_pd(b.radius_second_m + l, load_radii(j));
+    if constexpr (!kMotion)
+      continue;
+    const Side4* const side[2] = {&i, &j};
+    for (int p = 0; p < 2; ++p) {
+      store_columns3(f.motion[p][0], l, load_threes(side[p]->velocity));
+      store_columns3(f.motion[p][1], l, load_threes(side[p]->spin));
+    }
+    const double* history[4];
+    const double* coefficients[4];
+    for (int k = 0; k < 4; ++k) {
+      history[k] = in.history + 3 * std::size_t{b.history_slot[l + k]};
+      coefficients[k] = in.coefficients + 4 * std::size_t{b.pair[l + k]};
+    }
+    store_columns3(f.history, l, load_threes(history));
+    const Columns4 c =
+        transpose4(_mm256_loadu_pd(coefficients[0]), _mm256_loadu_pd(coefficients[1]),
+                   _mm256_loadu_pd(coefficients[2]), _mm256_loadu_pd(coefficients[3]));
+    for (int d = 0; d < 4; ++d)
+      _mm256_storeu_pd(f.coefficient[d] + l, c.c[d]);
+  }
+  gather_portable<kMotion>(b, whole, count, in);
+}
 #endif
 
-// Which hardware gathers fill the lanes: 2 AVX-512, 1 AVX2, 0 none (the portable copy).
-// AMD's are microcoded: on Zen 3 (EPYC, family 0x19) the AVX2 gathers took 42 % of the dense
-// bed's time and the portable copy ran it faster (docs/performance.md); so AMD machines use
-// the copy. On Intel the AVX-512 gathers beat the copy by about 4 %.
-int machine_gather_level() {
+// Which fill the machine runs. AMD's hardware gathers are microcoded: on Zen 3 (EPYC, family
+// 0x19) the AVX2 gathers took 42 % of the dense bed's time and the portable copy ran it faster,
+// and the transposed loads faster still (docs/performance.md); so AMD machines fill without the
+// gathers. On Intel the AVX-512 gathers beat the copy by about 4 %.
+PairGather machine_gather() {
 #ifdef WETBASE_GATHER_INTRINSICS
   if (__builtin_cpu_is("amd"))
-    return 0;
+    return pair_gather_supported(PairGather::kAvx2Transposed) ? PairGather::kAvx2Transposed
+                                                              : PairGather::kPortable;
   if (pair_gather_supported(PairGather::kAvx512))
-    return 2;
-  return pair_gather_supported(PairGather::kAvx2) ? 1 : 0;
+    return PairGather::kAvx512;
+  return pair_gather_supported(PairGather::kAvx2) ? PairGather::kAvx2 : PairGather::kPortable;
 #else
-  return 0;
+  return PairGather::kPortable;
 #endif
 }
 
-int gather_level(PairGather path) {
-  static const int machine = machine_gather_level();
-  switch (path) {
-    case PairGather::kAvx512:
-      return 2;
-    case PairGather::kAvx2:
-      return 1;
-    case PairGather::kPortable:
-      return 0;
-    case PairGather::kMachine:
-      break;
-  }
-  return machine;
+PairGather resolved(PairGather path) {
+  static const PairGather machine = machine_gather();
+  return path == PairGather::kMachine ? machine : path;
 }
 
 template <bool kMotion>
@@ -313,15 +404,19 @@ void gather_lanes(ContactBatch& batch, std::size_t count, const PairSources& fro
                       &from.coefficients[0].normal_stiffness,
                       &from.tangential_history_m[0].x};
 #ifdef WETBASE_GATHER_INTRINSICS
-  const int level = gather_level(path);
   const bool ghosts = from.ghost_records != nullptr;
-  if (level == 2) {
-    return ghosts ? gather_avx512<true, kMotion>(batch, count, in)
-                  : gather_avx512<false, kMotion>(batch, count, in);
-  }
-  if (level == 1) {
-    return ghosts ? gather_avx2<true, kMotion>(batch, count, in)
-                  : gather_avx2<false, kMotion>(batch, count, in);
+  switch (resolved(path)) {
+    case PairGather::kAvx512:
+      return ghosts ? gather_avx512<true, kMotion>(batch, count, in)
+                    : gather_avx512<false, kMotion>(batch, count, in);
+    case PairGather::kAvx2:
+      return ghosts ? gather_avx2<true, kMotion>(batch, count, in)
+                    : gather_avx2<false, kMotion>(batch, count, in);
+    case PairGather::kAvx2Transposed:
+      return ghosts ? gather_transposed<true, kMotion>(batch, count, in)
+                    : gather_transposed<false, kMotion>(batch, count, in);
+    default:
+      break;
   }
 #else
   (void)path;
@@ -348,6 +443,7 @@ bool pair_gather_supported(PairGather path) {
       return true;
 #ifdef WETBASE_GATHER_INTRINSICS
     case PairGather::kAvx2:
+    case PairGather::kAvx2Transposed:
       return __builtin_cpu_supports("avx2");
     case PairGather::kAvx512:
       return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
@@ -360,8 +456,16 @@ bool pair_gather_supported(PairGather path) {
 }
 
 const char* pair_gather_path() {
-  static const char* const names[] = {"portable", "avx2", "avx512"};
-  return names[gather_level(PairGather::kMachine)];
+  switch (resolved(PairGather::kMachine)) {
+    case PairGather::kAvx512:
+      return "avx512";
+    case PairGather::kAvx2:
+      return "avx2";
+    case PairGather::kAvx2Transposed:
+      return "avx2-transposed";
+    default:
+      return "portable";
+  }
 }
 
 namespace {

@@ -95,19 +95,20 @@ struct PairSources {
 };
 inline constexpr std::size_t kGhostRecordDoubles = 10;
 
-// How the lanes are filled: the machine's choice (below), the portable copy, or one kind of
-// hardware gather (only where pair_gather_supported says so; for tests and benchmarks).
-enum class PairGather { kMachine, kPortable, kAvx2, kAvx512 };
+// How the lanes are filled: the machine's choice (below), the portable copy, one kind of
+// hardware gather, or AVX2 loads of each lane's vectors transposed in registers (the others
+// only where pair_gather_supported says so; for tests and benchmarks).
+enum class PairGather { kMachine, kPortable, kAvx2, kAvx512, kAvx2Transposed };
 bool pair_gather_supported(PairGather path);
-// Which fill kMachine runs here: "avx512", "avx2" or "portable" (the copy: chosen on AMD,
-// whose hardware gathers are slower, and where neither instruction set exists).
+// Which fill kMachine runs here: "avx512", "avx2", "avx2-transposed" (chosen on AMD, whose
+// hardware gathers are slower) or "portable" (the copy, where neither instruction set exists).
 const char* pair_gather_path();
 
 // Fills the gathered inputs of lanes [0, count) (delta, radii, velocities, spins, coefficients
 // and history) by each lane's first, second (or their ghosts), pair and history_slot index:
 // the same values as a lane-by-lane copy (data only moves; delta is the same subtraction),
-// loaded with AVX-512 or AVX2 gathers on Intel machines that have them (chosen once at run
-// time), else by the portable copy.
+// loaded with AVX-512 or AVX2 gathers on Intel machines that have them, with AVX2 loads and
+// in-register transposes on AMD machines (chosen once at run time), else by the portable copy.
 void gather_pair_inputs_batch(ContactBatch& batch, std::size_t count, const PairSources& from,
                               PairGather path = PairGather::kMachine);
 // The same for delta and the radii alone (what contact_normal_batch reads): the moist pass's

@@ -318,8 +318,8 @@ TEST_CASE("lanes filled by gathers hold what the pair-by-pair copy writes", "[co
   int positions_mismatched = 0, positions_compared = 0, written_beyond = 0;
   constexpr double kSentinel = 12345.678;
   int paths_run = 0;
-  for (const PairGather path :
-       {PairGather::kMachine, PairGather::kPortable, PairGather::kAvx2, PairGather::kAvx512}) {
+  for (const PairGather path : {PairGather::kMachine, PairGather::kPortable, PairGather::kAvx2,
+                                PairGather::kAvx512, PairGather::kAvx2Transposed}) {
     if (!pair_gather_supported(path))
       continue;
     ++paths_run;
