@@ -274,7 +274,7 @@ WETBASE_AVX2 void gather_avx2(ContactBatch& b, std::size_t count, const PairInpu
 WETBASE_AVX2 inline __m256d load_three(const double* p) {
   return _mm256_maskload_pd(p, _mm256_setr_epi64x(-1, -1, -1, 0));
 }
-// Rows (x, y, z, w) of lanes 0..3 into columns: x of the four lanes, y, z (and w).
+// Rows (x, y, z, w) of lanes 0..3 into columns: x of the four lanes, then y, z and w.
 struct Columns4 {
   __m256d c[4];
 };
@@ -287,9 +287,8 @@ WETBASE_AVX2 inline Columns4 transpose4(__m256d r0, __m256d r1, __m256d r2, __m2
 WETBASE_AVX2 inline Columns4 load_threes(const double* const (&at)[4]) {
   return transpose4(load_three(at[0]), load_three(at[1]), load_three(at[2]), load_three(at[3]));
 }
-// Where lane k's particle (or its ghost record) keeps its position, velocity, spin and radius,
-// relative to one base pointer per lane: the particle arrays and the records differ in layout,
-// so each field has its own base.
+// Where each of four lanes' particle keeps its position, velocity, spin and radius: in the
+// particle arrays, or in its ghost record where another block owns it.
 struct Side4 {
   const double* position[4];
   const double* velocity[4];
