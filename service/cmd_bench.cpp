@@ -192,6 +192,10 @@ int bench_command(const std::vector<std::string>& raw) {
     out["rebuilds_per_1000_steps"] =
         1000.0 * static_cast<double>(rebuilds) / static_cast<double>(steps);
     out["thread_rebalances"] = world.thread_rebalance_count();
+    // The work the split into blocks adds: the cross pairs are evaluated twice.
+    out["cross_pairs_per_particle"] =
+        2.0 * static_cast<double>(world.active_cross_pair_count()) / n;
+    out["ghosts"] = world.ghost_count();
     out["pair_gather"] = sim::pair_gather_path();
     out["fill_height_m"] = sim::fill_height_m(world);
     out["state_hash"] = hex64(world.state_hash());

@@ -1167,6 +1167,13 @@ std::size_t World::active_pair_count() const {
   return count;
 }
 
+std::size_t World::active_cross_pair_count() const {
+  std::size_t count = 0;
+  for (const auto& incoming : partition_.active_incoming)
+    count += incoming.size();
+  return count;
+}
+
 std::size_t World::contact_count() const {
   const NeighborList& nl = state_.neighbors;
   std::size_t count = 0;

@@ -165,6 +165,11 @@ class World {
   std::size_t contact_count() const;  // particle-particle pairs with overlap > 0
   // Listed pairs the force pass visited at the last step (those within the active skin).
   std::size_t active_pair_count() const;
+  // Of those, the pairs whose particles lie in different threads' blocks: each is evaluated
+  // by both blocks, so the force pass runs active_pair_count() + this many lanes.
+  std::size_t active_cross_pair_count() const;
+  // Particles that another block reads as a ghost record.
+  std::size_t ghost_count() const { return partition_.ghost.size(); }
   // How often the threads' split was redone from measured times (rebalance_blocks).
   std::uint64_t thread_rebalance_count() const { return partition_.rebalances; }
   // Re-splits the particles among threads as if particle i cost rate_per_particle[i] times the

@@ -98,6 +98,35 @@ TEST_CASE("re-splitting the threads' work mid-run leaves the results bit-identic
   }
 }
 
+TEST_CASE("the split's cross pairs and ghosts are those of the listed pairs across blocks",
+          "[determinism]") {
+  // What bench reports as the cost of the split, recounted from the list and the blocks.
+  World one(busy_scene(Wetting::kDry, 1)), three(busy_scene(Wetting::kDry, 3));
+  one.run_steps(500);
+  three.run_steps(500);
+  CHECK(one.active_cross_pair_count() == 0);
+  CHECK(one.ghost_count() == 0);
+  const std::vector<std::uint32_t>& begin = three.thread_block_begin();
+  const auto block_of = [&](std::uint32_t i) {
+    return std::upper_bound(begin.begin(), begin.end(), i) - begin.begin() - 1;
+  };
+  const NeighborList& nl = three.state().neighbors;
+  std::size_t listed_cross = 0;
+  std::vector<bool> ghost(three.particle_count(), false);
+  for (std::size_t k = 0; k < nl.size(); ++k) {
+    if (block_of(nl.first[k]) != block_of(nl.second[k])) {
+      ++listed_cross;
+      ghost[nl.first[k]] = ghost[nl.second[k]] = true;
+    }
+  }
+  CHECK(three.ghost_count() ==
+        static_cast<std::size_t>(std::count(ghost.begin(), ghost.end(), true)));
+  // The force pass visits the cross pairs within the active skin: some, not more than listed.
+  CHECK(three.active_cross_pair_count() > 0);
+  CHECK(three.active_cross_pair_count() <= listed_cross);
+  CHECK(three.active_cross_pair_count() < three.active_pair_count());
+}
+
 TEST_CASE("a restored checkpoint continues bit-identically", "[determinism][checkpoint]") {
   for (Wetting wetting : {Wetting::kDry, Wetting::kSuction, Wetting::kLiquidBridge}) {
     INFO("wetting " << static_cast<int>(wetting));
