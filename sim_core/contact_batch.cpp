@@ -33,31 +33,36 @@ struct PairInputs {
 constexpr int kGhostPosition = 0, kGhostVelocity = 3, kGhostSpin = 6, kGhostRadius = 9;
 constexpr int kGhostStride = static_cast<int>(kGhostRecordDoubles);
 
+// Where a lane's particle p keeps its position, velocity, spin and radius: in the particle
+// arrays, or in its ghost record g where another block owns it (kNoGhost: the caller passes it
+// wherever there are no records, since then no lane names a ghost).
+struct ParticleFields {
+  const double *position, *velocity, *spin, *radius;
+};
+inline ParticleFields particle_fields(const PairInputs& in, unsigned p, unsigned g) {
+  if (g != kNoGhost) {
+    const double* record = in.ghost + std::size_t{g} * kGhostRecordDoubles;
+    return {record + kGhostPosition, record + kGhostVelocity, record + kGhostSpin,
+            record + kGhostRadius};
+  }
+  const std::size_t at = 3 * std::size_t{p};
+  return {in.position + at, in.velocity + at, in.spin + at, in.radius + p};
+}
+
 // Lanes [begin, end); kMotion false: delta and the radii alone.
 template <bool kMotion>
 void gather_portable(ContactBatch& b, std::size_t begin, std::size_t end, const PairInputs& in) {
+  const bool ghosts = in.ghost != nullptr;
   for (std::size_t l = begin; l < end; ++l) {
-    // Position, velocity, spin and radius of the lane's particle p, or of its ghost g.
-    const auto particle = [&](unsigned p, unsigned g) {
-      struct View {
-        const double *position, *velocity, *spin;
-        double radius;
-      };
-      if (in.ghost != nullptr && g != kNoGhost) {  // without records no lane names a ghost
-        const double* record = in.ghost + std::size_t{g} * kGhostRecordDoubles;
-        return View{record + kGhostPosition, record + kGhostVelocity, record + kGhostSpin,
-                    record[kGhostRadius]};
-      }
-      const std::size_t at = 3 * std::size_t{p};
-      return View{in.position + at, in.velocity + at, in.spin + at, in.radius[p]};
-    };
-    const auto first = particle(b.first[l], b.first_ghost[l]);
-    const auto second = particle(b.second[l], b.second_ghost[l]);
+    const ParticleFields first =
+        particle_fields(in, b.first[l], ghosts ? b.first_ghost[l] : kNoGhost);
+    const ParticleFields second =
+        particle_fields(in, b.second[l], ghosts ? b.second_ghost[l] : kNoGhost);
     b.delta_x[l] = second.position[0] - first.position[0];
     b.delta_y[l] = second.position[1] - first.position[1];
     b.delta_z[l] = second.position[2] - first.position[2];
-    b.radius_first_m[l] = first.radius;
-    b.radius_second_m[l] = second.radius;
+    b.radius_first_m[l] = *first.radius;
+    b.radius_second_m[l] = *second.radius;
     if constexpr (!kMotion)
       continue;
     const std::size_t c = 4 * std::size_t{b.pair[l]}, h = 3 * std::size_t{b.history_slot[l]};
@@ -287,8 +292,7 @@ WETBASE_AVX2 inline Columns4 transpose4(__m256d r0, __m256d r1, __m256d r2, __m2
 WETBASE_AVX2 inline Columns4 load_threes(const double* const (&at)[4]) {
   return transpose4(load_three(at[0]), load_three(at[1]), load_three(at[2]), load_three(at[3]));
 }
-// Where each of four lanes' particle keeps its position, velocity, spin and radius: in the
-// particle arrays, or in its ghost record where another block owns it.
+// The particle_fields of four lanes, field by field (what load_threes reads).
 struct Side4 {
   const double* position[4];
   const double* velocity[4];
@@ -299,19 +303,11 @@ template <bool kGhosts>
 inline Side4 side_four(const PairInputs& in, const unsigned* particle, const unsigned* ghost) {
   Side4 s;
   for (int k = 0; k < 4; ++k) {
-    if (kGhosts && ghost[k] != kNoGhost) {
-      const double* record = in.ghost + std::size_t{ghost[k]} * kGhostRecordDoubles;
-      s.position[k] = record + kGhostPosition;
-      s.velocity[k] = record + kGhostVelocity;
-      s.spin[k] = record + kGhostSpin;
-      s.radius[k] = record + kGhostRadius;
-    } else {
-      const std::size_t at = 3 * std::size_t{particle[k]};
-      s.position[k] = in.position + at;
-      s.velocity[k] = in.velocity + at;
-      s.spin[k] = in.spin + at;
-      s.radius[k] = in.radius + particle[k];
-    }
+    const ParticleFields p = particle_fields(in, particle[k], kGhosts ? ghost[k] : kNoGhost);
+    s.position[k] = p.position;
+    s.velocity[k] = p.velocity;
+    s.spin[k] = p.spin;
+    s.radius[k] = p.radius;
   }
   return s;
 }

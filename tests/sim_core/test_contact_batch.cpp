@@ -275,8 +275,8 @@ TEST_CASE("dry lanes apart or with coincident centres carry nothing", "[contact]
 }
 
 TEST_CASE("lanes filled by gathers hold what the pair-by-pair copy writes", "[contact][batch]") {
-  // gather_pair_inputs_batch (the machine's choice, then each of AVX-512, AVX2 and the portable
-  // copy that this machine and build can run) against
+  // gather_pair_inputs_batch (the machine's choice, then each of the AVX-512 and AVX2 gathers,
+  // the transposed AVX2 loads and the portable copy that this machine and build can run) against
   // set_motion / set_law_inputs and the pair pass's delta: every batch length from 1 to the
   // capacity, so that the masked and the portable tails run, over scattered indices, with a
   // fifth of the particles read from ghost records (first, second, or both, as the cross
