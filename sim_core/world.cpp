@@ -523,6 +523,7 @@ void World::partition_pairs() {
         p.near_container.begin());
   }
   p.active_pairs.resize(blocks);
+  p.active_outgoing.resize(blocks);
   p.active_incoming.resize(blocks);
   p.position_at_filter_m.resize(n);
   p.filter_pending = true;
@@ -886,11 +887,14 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       return pair_within(nl, x, m.radius_m, k, range + m.active_skin_m);
     };
     auto& block_pairs = part.active_pairs[b];
+    auto& outgoing = part.active_outgoing[b];
     block_pairs.clear();
-    for (std::uint32_t k = part.first_offset[part.block_begin[b]];
-         k < part.first_offset[part.block_begin[b + 1]]; ++k) {
+    outgoing.clear();
+    const std::uint32_t block_end = part.block_begin[b + 1];
+    for (std::uint32_t k = part.first_offset[part.block_begin[b]]; k < part.first_offset[block_end];
+         ++k) {
       if (within(k))
-        block_pairs.push_back(k);
+        (nl.second[k] < block_end ? block_pairs : outgoing).push_back(k);
       else
         nl.tangential_overlap_m[k] = Vec3{};
     }
@@ -930,35 +934,41 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
           s.torque_N_m[j] += torque_second;
         },
         std::true_type{});
-    // The block's pairs: its own, added to both particles, and its outgoing cross pairs, added
-    // to the first only (the second is a ghost). A single block has no ghosts, and the visit
-    // compiled for it looks for none.
-    const auto block_pairs = [&](const auto& second_ghost, auto with_ghosts) {
+    // The block's own pairs, added to both particles, by the visit and fill compiled without
+    // ghosts (none of these lanes names one); then its outgoing cross pairs, added to the first
+    // only (the second is a ghost). Each particle's sum keeps ascending pair order: its pairs as
+    // second particle (incoming, then own) precede its pairs as first, and its own pairs as
+    // first precede its outgoing ones (the list is sorted by second within first).
+    const auto own_pairs = [&](const std::vector<std::uint32_t>& pairs, const auto& second_ghost,
+                               const auto& add_to_second, auto with_ghosts) {
       evaluate_pairs(
           [&](const auto& visit) {
-            for (std::uint32_t k : part.active_pairs[b])
+            for (std::uint32_t k : pairs)
               visit(k, k);
           },
           batches_[b], gap_batches_[b], nl.tangential_overlap_m.data(),
           [](std::uint32_t) { return kNoGhost; }, second_ghost,
           [&](std::uint32_t k, const Vec3& on_second, const Vec3& torque_first,
               const Vec3& torque_second) {
-            const std::uint32_t i = nl.first[k], j = nl.second[k];
+            const std::uint32_t i = nl.first[k];
             s.force_N[i] -= on_second;
             s.torque_N_m[i] += torque_first;
-            if (j < block_end) {
-              s.force_N[j] += on_second;
-              s.torque_N_m[j] += torque_second;
-            }
+            add_to_second(nl.second[k], on_second, torque_second);
           },
           with_ghosts);
     };
-    if (blocks == 1)
-      block_pairs([](std::uint32_t) { return kNoGhost; }, std::false_type{});
-    else
-      block_pairs(
-          [&](std::uint32_t j) { return j < block_end ? kNoGhost : part.ghost_of_particle[j]; },
-          std::true_type{});
+    own_pairs(
+        part.active_pairs[b], [](std::uint32_t) { return kNoGhost; },
+        [&](std::uint32_t j, const Vec3& on_second, const Vec3& torque_second) {
+          s.force_N[j] += on_second;
+          s.torque_N_m[j] += torque_second;
+        },
+        std::false_type{});
+    if (!part.active_outgoing[b].empty()) {
+      own_pairs(
+          part.active_outgoing[b], [&](std::uint32_t j) { return part.ghost_of_particle[j]; },
+          [](std::uint32_t, const Vec3&, const Vec3&) {}, std::true_type{});
+    }
   };
   const auto phase_two = [&](std::size_t b) {
     add_surface_contacts(b, batches_[b]);
@@ -1163,7 +1173,7 @@ std::size_t World::active_pair_count() const {
   std::size_t count = 0;
   // A cross pair is visited by both its blocks; count it once.
   for (std::size_t b = 0; b < partition_.active_pairs.size(); ++b)
-    count += partition_.active_pairs[b].size();
+    count += partition_.active_pairs[b].size() + partition_.active_outgoing[b].size();
   return count;
 }
 
