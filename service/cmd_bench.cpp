@@ -1,5 +1,6 @@
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 
 #include "service/commands.hpp"
@@ -12,6 +13,11 @@
 namespace wetbase::service {
 
 namespace {
+double process_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 void progress_line(const char* line) {
   std::fprintf(stderr, "  %s\n", line);
 }
@@ -168,9 +174,11 @@ int bench_command(const std::vector<std::string>& raw) {
     const std::uint64_t builds_before = world.state().neighbors.build_count;
     const double body_start_z_m = world.state().bodies.empty() ? 0.0 : world.state().bodies[0].z_m;
     const auto start = std::chrono::steady_clock::now();
+    const double cpu_start_s = process_cpu_s();
     world.run_steps(steps);
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double cpu = process_cpu_s() - cpu_start_s;
     const std::uint64_t rebuilds = world.state().neighbors.build_count - builds_before;
 
     const double n = static_cast<double>(world.particle_count());
@@ -183,6 +191,10 @@ int bench_command(const std::vector<std::string>& raw) {
     out["time_step_s"] = world.time_step_s();
     out["wall_s"] = wall;
     out["particle_steps_per_s"] = n * static_cast<double>(steps) / wall;
+    // CPU time of all the process's threads over the timed steps: on a shared machine it
+    // excludes the time the process was not running (descheduled, stopped).
+    out["cpu_s"] = cpu;
+    out["particle_steps_per_cpu_s"] = cpu > 0 ? n * static_cast<double>(steps) / cpu : 0.0;
     out["contacts_per_particle"] = 2.0 * contacts / n;
     out["neighbor_candidates_per_particle"] =
         2.0 * static_cast<double>(world.state().neighbors.size()) / n;

@@ -131,6 +131,14 @@ add_test(NAME cli.bench_export_bed
                  ${PROJECT_SOURCE_DIR}/bench/liggghts/make_input.py
                  ${CMAKE_CURRENT_BINARY_DIR}/bench-cache ${CMAKE_CURRENT_BINARY_DIR}/export-bed)
 set_tests_properties(cli.bench_export_bed PROPERTIES DEPENDS cli.bench_small)
+# Two copies of the binary compared by taking turns on one core (bench/ab_interleaved.py).
+add_test(NAME cli.bench_ab_interleaved
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/bench/ab_interleaved.py ${WETBASE_EXE} ${WETBASE_EXE}
+                 --steps 100 --rounds 2 --slice 0.02
+                 "--bench-args=--particles 300 --settle-cap 0.02 --cache-dir ${CMAKE_CURRENT_BINARY_DIR}/bench-cache")
+set_tests_properties(cli.bench_ab_interleaved PROPERTIES DEPENDS cli.bench_small
+                     PASS_REGULAR_EXPRESSION "# median B/A [0-9.]+ over 2 rounds"
+                     FAIL_REGULAR_EXPRESSION "hashes differ")
 add_test(NAME cli.bench_dilute_fall COMMAND ${WETBASE_EXE} bench --scene dilute-fall --particles 300
          --steps 100 --threads 1 --json)
 set_tests_properties(cli.bench_dilute_fall PROPERTIES PASS_REGULAR_EXPRESSION
