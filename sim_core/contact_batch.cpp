@@ -2,6 +2,7 @@
 
 #include "sim_core/kernel_clones.hpp"
 
+#include <bit>
 #include <cmath>
 #include <cstdint>
 
@@ -726,6 +727,37 @@ void unpack_law_lanes(ContactBatch& b, const ContactBatch& packed, const unsigne
 }
 }  // namespace
 
+namespace {
+// Bit l set where flag[l] != 0, for lanes [0, count): four lanes a compare with AVX2, where the
+// one-lane loop's counter made each lane wait on the last.
+static_assert(ContactBatch::kCapacity <= 64, "the near-limit lanes are listed in 64 bits");
+#ifdef WETBASE_GATHER_INTRINSICS
+WETBASE_AVX2 std::uint64_t nonzero_lanes_avx2(const double* flag, std::size_t count) {
+  std::uint64_t mask = 0;
+  const std::size_t whole = count / 4 * 4;
+  for (std::size_t l = 0; l < whole; l += 4) {
+    const __m256d nonzero =
+        _mm256_cmp_pd(_mm256_loadu_pd(flag + l), _mm256_setzero_pd(), _CMP_NEQ_UQ);
+    mask |= static_cast<std::uint64_t>(_mm256_movemask_pd(nonzero)) << l;
+  }
+  for (std::size_t l = whole; l < count; ++l)
+    mask |= static_cast<std::uint64_t>(flag[l] != 0.0) << l;
+  return mask;
+}
+#endif
+std::uint64_t nonzero_lanes(const double* flag, std::size_t count) {
+#ifdef WETBASE_GATHER_INTRINSICS
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2)
+    return nonzero_lanes_avx2(flag, count);
+#endif
+  std::uint64_t mask = 0;
+  for (std::size_t l = 0; l < count; ++l)
+    mask |= static_cast<std::uint64_t>(flag[l] != 0.0) << l;
+  return mask;
+}
+}  // namespace
+
 void hertz_mindlin_batch(ContactBatch& b, std::size_t count, double friction, double dt_s,
                          bool rotate_history, CoulombPath path) {
   // Where most lanes slip (a moist bed, where the liquid bridges press the grains together
@@ -737,22 +769,19 @@ void hertz_mindlin_batch(ContactBatch& b, std::size_t count, double friction, do
   alignas(64) double near_limit[ContactBatch::kCapacity];
   if (path == CoulombPath::kExact || (path == CoulombPath::kAdaptive && mostly_near_limit)) {
     hertz_mindlin_exact(b, count, friction, dt_s, rotate_history, near_limit);
-    std::size_t near = 0;
-    for (std::size_t l = 0; l < count; ++l)
-      near += near_limit[l] != 0.0;
+    const auto near = static_cast<std::size_t>(std::popcount(nonzero_lanes(near_limit, count)));
     mostly_near_limit = mostly_near(near, count);
     return;
   }
   hertz_mindlin_sticking(b, count, friction, dt_s, rotate_history, near_limit);
-  unsigned lanes[ContactBatch::kCapacity];
-  std::size_t near = 0;
-  for (std::size_t l = 0; l < count; ++l) {
-    lanes[near] = static_cast<unsigned>(l);
-    near += near_limit[l] != 0.0;
-  }
+  std::uint64_t near_lanes = nonzero_lanes(near_limit, count);
+  const auto near = static_cast<std::size_t>(std::popcount(near_lanes));
   mostly_near_limit = mostly_near(near, count);
   if (near == 0)
     return;
+  unsigned lanes[ContactBatch::kCapacity];
+  for (std::size_t k = 0; near_lanes != 0; ++k, near_lanes &= near_lanes - 1)
+    lanes[k] = static_cast<unsigned>(std::countr_zero(near_lanes));
   // The lanes near the Coulomb limit, packed into a batch of their own so that the exact law
   // runs vectorised over them alone.
   thread_local ContactBatch packed;
