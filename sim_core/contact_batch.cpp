@@ -725,9 +725,7 @@ void unpack_law_lanes(ContactBatch& b, const ContactBatch& packed, const unsigne
       (b.*field)[lanes[k]] = (packed.*field)[k];
   }
 }
-}  // namespace
 
-namespace {
 // Bit l set where flag[l] != 0, for lanes [0, count): four lanes a compare with AVX2, where the
 // one-lane loop's counter made each lane wait on the last.
 static_assert(ContactBatch::kCapacity <= 64, "the near-limit lanes are listed in 64 bits");

@@ -624,8 +624,9 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   // out of range gets its history cleared; every other pair's contribution goes, in the same
   // order, to emit(k, force on second, torque on first, torque on second). first_ghost(i) and
   // second_ghost(j) name the ghost that stands for a particle of another block (kNoGhost for
-  // the block's own); with_ghosts false (one block) compiles the pass without them. The lanes
-  // keep the pair's indices, and the flush fills them with gathers (gather_pair_inputs_batch).
+  // the block's own); with_ghosts false (a block's own pairs) compiles the pass without them. The
+  // lanes keep the pair's indices, and the flush fills them with gathers
+  // (gather_pair_inputs_batch).
   const auto evaluate_pairs = [&](const auto& for_each_pair, ContactBatch& batch,
                                   ContactBatch& gap_batch, Vec3* history, const auto& first_ghost,
                                   const auto& second_ghost, const auto& emit, auto with_ghosts) {

@@ -240,12 +240,12 @@ class World {
     // history (the first's is in the list).
     std::vector<Vec3> cross_history_m;
     // The pairs the force pass visits, per block: those whose first particle it owns (its own,
-    // both particles in the block, and its outgoing cross pairs, the second in a later block),
-    // and its incoming cross pairs as (pair, slot); those
-    // within the active skin of their range when filtered, in ascending pair order. Refiltered
-    // after every list build and when a particle has moved 0.45 active skins since the last
-    // filtering, so no pair left out can come into range before the next: the forces are those
-    // of the whole list, bit for bit.
+    // both particles in the block, and apart from them its outgoing cross pairs, the second in
+    // a later block), and its incoming cross pairs as (pair, slot); those within the active
+    // skin of their range when filtered, in ascending pair order. Refiltered after every list
+    // build and when a particle has moved 0.45 active skins since the last filtering, so no
+    // pair left out can come into range before the next: the forces are those of the whole
+    // list, bit for bit.
     std::vector<std::vector<std::uint32_t>> active_pairs;
     std::vector<std::vector<std::uint32_t>> active_outgoing;
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> active_incoming;
