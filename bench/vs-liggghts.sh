@@ -7,6 +7,9 @@
 # prints each code's median particle-steps/s and the ratio.
 # Usage: bench/vs-liggghts.sh [PAIRS=3] [STEPS=5000]
 #   env PARTICLES=14662, CACHE=DIR, SCENE=dense-bed|dilute-fall, OUT=CSV
+#   INTERLEAVE=1: instead of alternating whole runs, PAIRS rounds in which both codes take turns
+#   on one core every 50 ms, each timed per CPU second, on 1 thread / rank only
+#   (bench/liggghts/interleaved.py; writes bench/results/vs-liggghts-interleaved.csv).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source bench/common.sh
@@ -32,6 +35,22 @@ trap 'rm -rf "$work"' EXIT
 "$exe" bench --scene "$scene" --particles "$particles" --steps 10 "${cache_args[@]}" \
   --export-bed "$work/bed.csv" >/dev/null
 python3 bench/liggghts/make_input.py "$work/bed.csv" "$work" "$warmup" "$steps"
+
+if [[ "${INTERLEAVE:-0}" == 1 ]]; then
+  out=${OUT:-bench/results/vs-liggghts-interleaved$([[ $scene == dense-bed ]] || echo "-$scene").csv}
+  {
+    echo "# machine: $(machine_description)"
+    echo "# command: INTERLEAVE=1 bench/vs-liggghts.sh $pairs $steps (SCENE=$scene PARTICLES=$particles; $(git rev-parse --short HEAD 2>/dev/null || echo unknown)); $(cd "$work" && liggghts -h -log none 2>/dev/null | head -1)"
+  } >"$out"
+  for t in 1; do  # on 2 threads both codes' figures per CPU second come out too low (docs/performance.md)
+    python3 bench/liggghts/interleaved.py "$work/bed.csv" "$exe" "$steps" "$t" "$pairs" \
+      --bench-args "--scene $scene --particles $particles ${cache_args[*]}" | tee "$work/rows.$t" >&2
+    grep -v '^#' "$work/rows.$t" | { [[ $t == 1 ]] && cat || tail -n +2; } >>"$out"
+    grep '^#' "$work/rows.$t"
+  done
+  echo "written $out"
+  exit 0
+fi
 
 run_liggghts() {  # run_liggghts RANKS -> particle-steps/s of the timed run
   local ranks=$1 log
