@@ -8,8 +8,8 @@
 # Usage: bench/vs-liggghts.sh [PAIRS=3] [STEPS=5000]
 #   env PARTICLES=14662, CACHE=DIR, SCENE=dense-bed|dilute-fall, OUT=CSV
 #   INTERLEAVE=1: instead of alternating whole runs, PAIRS rounds in which both codes take turns
-#   on one core every 50 ms, each timed per CPU second, on 1 thread / rank only
-#   (bench/liggghts/interleaved.py; writes bench/results/vs-liggghts-interleaved.csv).
+#   on the same core(s) every 50 ms, each timed per CPU second (bench/liggghts/interleaved.py;
+#   writes bench/results/vs-liggghts-interleaved.csv).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source bench/common.sh
@@ -42,7 +42,7 @@ if [[ "${INTERLEAVE:-0}" == 1 ]]; then
     echo "# machine: $(machine_description)"
     echo "# command: INTERLEAVE=1 bench/vs-liggghts.sh $pairs $steps (SCENE=$scene PARTICLES=$particles; $(git rev-parse --short HEAD 2>/dev/null || echo unknown)); $(cd "$work" && liggghts -h -log none 2>/dev/null | head -1)"
   } >"$out"
-  for t in 1; do  # on 2 threads both codes' figures per CPU second come out too low (docs/performance.md)
+  for t in 1 2; do
     python3 bench/liggghts/interleaved.py "$work/bed.csv" "$exe" "$steps" "$t" "$pairs" \
       --bench-args "--scene $scene --particles $particles ${cache_args[*]}" | tee "$work/rows.$t" >&2
     grep -v '^#' "$work/rows.$t" | { [[ $t == 1 ]] && cat || tail -n +2; } >>"$out"

@@ -15,10 +15,8 @@ per CPU second:
   input with the timed run set to 0 steps (reading the bed, the warm-up), measured alone
   just before.
 With several threads or ranks both codes' CPU time includes their waiting (libgomp's and
-OpenMPI's both spin), and in the one trial (2026-12-17, three rounds of 5,000 steps) both came
-out far below their figures alone (wetbase 3.4e6 per CPU second against about 6.5e6, LIGGGHTS'
-two ranks 2.0e6 against about 2.9e6), for a reason not found; bench/vs-liggghts.sh therefore
-runs this on one thread / rank only.
+OpenMPI's both spin), so the two-thread figure is a ratio per CPU second. Every process of a
+code's session is stopped and continued (mpirun gives each rank a process group of its own).
 
 Prints one CSV row per round and the median ratio.
 """
@@ -41,6 +39,24 @@ def liggghts_command(ranks):
         return ["liggghts", "-in", "in.bench", "-log", "none"]
     return ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks), "liggghts",
             "-in", "in.bench", "-log", "none"]
+
+
+def signal_session(leader, sig):
+    """Sends sig to every process of leader's session: mpirun puts each rank in a process
+    group of its own, so stopping mpirun's group would leave the ranks running."""
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[3]) == leader.pid:  # state, ppid, pgrp, session
+            try:
+                os.kill(int(entry), sig)
+            except ProcessLookupError:
+                pass
 
 
 def cpu_of(proc):
@@ -91,7 +107,7 @@ def main():
         wet_steps = wet_cpu = 0.0
         wet_runs = 0
         running, waiting = lig, wet
-        os.killpg(wet.pid, signal.SIGSTOP)
+        signal_session(wet, signal.SIGSTOP)
         lig_cpu = None
         while True:
             time.sleep(args.slice)
@@ -109,13 +125,13 @@ def main():
                 wet_cpu += out["cpu_s"]
                 wet_runs += 1
                 wet = start(bench)
-                os.killpg(wet.pid, signal.SIGSTOP)
+                signal_session(wet, signal.SIGSTOP)
                 running, waiting = lig, wet
-            os.killpg(running.pid, signal.SIGSTOP)
-            os.killpg(waiting.pid, signal.SIGCONT)
+            signal_session(running, signal.SIGSTOP)
+            signal_session(waiting, signal.SIGCONT)
             running, waiting = waiting, running
         # The bench beside LIGGGHTS' last slices finishes alone; it still counts.
-        os.killpg(wet.pid, signal.SIGCONT)
+        signal_session(wet, signal.SIGCONT)
         out = json.loads(wet.communicate()[0])
         wet_steps += out["steps"] * out["particles"]
         wet_cpu += out["cpu_s"]
