@@ -622,7 +622,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   // Pairs in batches of the vectorised kernel: for_each_pair(visit) calls visit(k, slot) for
   // each pair, in order, with the index of the pair's tangential history in `history`. A pair
   // out of range gets its history cleared; every other pair's contribution goes, in the same
-  // order, to emit(k, force on second, torque on first, torque on second). first_ghost(i) and
+  // order, to emit(i, j, force on second, torque on first, torque on second). first_ghost(i) and
   // second_ghost(j) name the ghost that stands for a particle of another block (kNoGhost for
   // the block's own); with_ghosts false (a block's own pairs) compiles the pass without them. The
   // lanes keep the pair's indices, and the flush fills them with gathers
@@ -651,7 +651,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     bool lane_in_contact_batch[ContactBatch::kCapacity];
     const auto emit_lane = [&](const ContactBatch& b, std::size_t r) {
       history[b.history_slot[r]] = {b.history_x[r], b.history_y[r], b.history_z[r]};
-      emit(b.pair[r], Vec3{b.force_x[r], b.force_y[r], b.force_z[r]},
+      emit(b.first[r], b.second[r], Vec3{b.force_x[r], b.force_y[r], b.force_z[r]},
            Vec3{b.torque_first_x[r], b.torque_first_y[r], b.torque_first_z[r]},
            Vec3{b.torque_second_x[r], b.torque_second_y[r], b.torque_second_z[r]});
     };
@@ -929,8 +929,8 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
         batches_[b], gap_batches_[b], part.cross_history_m.data(),
         [&](std::uint32_t i) { return part.ghost_of_particle[i]; },
         [](std::uint32_t) { return kNoGhost; },
-        [&](std::uint32_t k, const Vec3& on_second, const Vec3&, const Vec3& torque_second) {
-          const std::uint32_t j = nl.second[k];
+        [&](std::uint32_t, std::uint32_t j, const Vec3& on_second, const Vec3&,
+            const Vec3& torque_second) {
           s.force_N[j] += on_second;
           s.torque_N_m[j] += torque_second;
         },
@@ -949,12 +949,11 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
           },
           batches_[b], gap_batches_[b], nl.tangential_overlap_m.data(),
           [](std::uint32_t) { return kNoGhost; }, second_ghost,
-          [&](std::uint32_t k, const Vec3& on_second, const Vec3& torque_first,
+          [&](std::uint32_t i, std::uint32_t j, const Vec3& on_second, const Vec3& torque_first,
               const Vec3& torque_second) {
-            const std::uint32_t i = nl.first[k];
             s.force_N[i] -= on_second;
             s.torque_N_m[i] += torque_first;
-            add_to_second(nl.second[k], on_second, torque_second);
+            add_to_second(j, on_second, torque_second);
           },
           with_ghosts);
     };
