@@ -84,6 +84,10 @@ void gather_portable(ContactBatch& b, std::size_t begin, std::size_t end, const 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__SANITIZE_ADDRESS__)
 #define WETBASE_GATHER_INTRINSICS 1
 
+bool cpu_has_avx2() {
+  return __builtin_cpu_supports("avx2");
+}
+
 // The lanes' arrays the gathers write, field by field; motion[side][0 velocity, 1 spin][d].
 struct LaneFields {
   double* delta[3];
@@ -440,7 +444,7 @@ bool pair_gather_supported(PairGather path) {
 #ifdef WETBASE_GATHER_INTRINSICS
     case PairGather::kAvx2:
     case PairGather::kAvx2Transposed:
-      return __builtin_cpu_supports("avx2");
+      return cpu_has_avx2();
     case PairGather::kAvx512:
       return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
 #else
@@ -730,27 +734,28 @@ void unpack_law_lanes(ContactBatch& b, const ContactBatch& packed, const unsigne
 // one-lane loop's counter made each lane wait on the last.
 static_assert(ContactBatch::kCapacity <= 64, "the near-limit lanes are listed in 64 bits");
 #ifdef WETBASE_GATHER_INTRINSICS
-WETBASE_AVX2 std::uint64_t nonzero_lanes_avx2(const double* flag, std::size_t count) {
+// Lanes [0, whole), whole a multiple of four.
+WETBASE_AVX2 std::uint64_t nonzero_groups_avx2(const double* flag, std::size_t whole) {
   std::uint64_t mask = 0;
-  const std::size_t whole = count / 4 * 4;
   for (std::size_t l = 0; l < whole; l += 4) {
     const __m256d nonzero =
         _mm256_cmp_pd(_mm256_loadu_pd(flag + l), _mm256_setzero_pd(), _CMP_NEQ_UQ);
     mask |= static_cast<std::uint64_t>(_mm256_movemask_pd(nonzero)) << l;
   }
-  for (std::size_t l = whole; l < count; ++l)
-    mask |= static_cast<std::uint64_t>(flag[l] != 0.0) << l;
   return mask;
 }
 #endif
 std::uint64_t nonzero_lanes(const double* flag, std::size_t count) {
-#ifdef WETBASE_GATHER_INTRINSICS
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2)
-    return nonzero_lanes_avx2(flag, count);
-#endif
   std::uint64_t mask = 0;
-  for (std::size_t l = 0; l < count; ++l)
+  std::size_t l = 0;
+#ifdef WETBASE_GATHER_INTRINSICS
+  static const bool avx2 = cpu_has_avx2();
+  if (avx2) {
+    l = count / 4 * 4;
+    mask = nonzero_groups_avx2(flag, l);
+  }
+#endif
+  for (; l < count; ++l)
     mask |= static_cast<std::uint64_t>(flag[l] != 0.0) << l;
   return mask;
 }
