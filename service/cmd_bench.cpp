@@ -172,6 +172,7 @@ int bench_command(const std::vector<std::string>& raw) {
     // Warm-up: caches, page faults and the first rebuilds do not count.
     world.run_steps(std::min<std::uint64_t>(200, steps / 10 + 1));
     const std::uint64_t builds_before = world.state().neighbors.build_count;
+    const std::uint64_t filters_before = world.active_pair_filter_count();
     const double body_start_z_m = world.state().bodies.empty() ? 0.0 : world.state().bodies[0].z_m;
     const auto start = std::chrono::steady_clock::now();
     const double cpu_start_s = process_cpu_s();
@@ -180,6 +181,7 @@ int bench_command(const std::vector<std::string>& raw) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const double cpu = process_cpu_s() - cpu_start_s;
     const std::uint64_t rebuilds = world.state().neighbors.build_count - builds_before;
+    const std::uint64_t refilters = world.active_pair_filter_count() - filters_before;
 
     const double n = static_cast<double>(world.particle_count());
     const double contacts = static_cast<double>(world.contact_count());
@@ -203,6 +205,9 @@ int bench_command(const std::vector<std::string>& raw) {
         contacts > 0 ? 1e9 * wall / (static_cast<double>(steps) * contacts) : 0.0;
     out["rebuilds_per_1000_steps"] =
         1000.0 * static_cast<double>(rebuilds) / static_cast<double>(steps);
+    // The active pairs' refilterings (those after rebuilds included).
+    out["refilters_per_1000_steps"] =
+        1000.0 * static_cast<double>(refilters) / static_cast<double>(steps);
     out["thread_rebalances"] = world.thread_rebalance_count();
     // The work the split into blocks adds: the cross pairs are evaluated twice.
     out["cross_pairs_per_particle"] =
@@ -227,13 +232,14 @@ int bench_command(const std::vector<std::string>& raw) {
                   world.time_step_s());
       std::printf(
           "  %.4g particle-steps/s (%.3f s wall), %.2f contacts, %.2f neighbour candidates "
-          "(%.2f evaluated) per particle, %.1f ns per contact, %.2f rebuilds per 1000 steps, "
-          "%llu thread rebalances\n",
+          "(%.2f evaluated) per particle, %.1f ns per contact, %.2f rebuilds and %.2f refilters "
+          "per 1000 steps, %llu thread rebalances\n",
           out["particle_steps_per_s"].get<double>(), wall,
           out["contacts_per_particle"].get<double>(),
           out["neighbor_candidates_per_particle"].get<double>(),
           out["evaluated_pairs_per_particle"].get<double>(), out["ns_per_contact"].get<double>(),
           out["rebuilds_per_1000_steps"].get<double>(),
+          out["refilters_per_1000_steps"].get<double>(),
           static_cast<unsigned long long>(world.thread_rebalance_count()));
       if (out.contains("body_displacement_mm")) {
         std::printf("  %s moved down %.4g mm in the timed steps (load at the end %.4g kN)\n",

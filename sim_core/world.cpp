@@ -911,6 +911,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       part.position_at_filter_m[i] = x[i];
   };
   const bool filter = part.filter_pending;
+  part.filters += filter ? 1 : 0;
   const auto phase_one = [&](std::size_t b) {
     const std::uint32_t block_end = part.block_begin[b + 1];
     if (filter)

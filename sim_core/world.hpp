@@ -37,11 +37,12 @@ class SimulationError : public std::runtime_error {
 // mjModel): per-particle constants, mixed material pairs, geometry, force laws, the step.
 // Largest explicit time step accepted, as a multiple of the automatic estimate.
 inline constexpr int kMaxStepOverAutomatic = 5;
-// Active skin as a fraction of the smallest radius. On the settled dense bed 0.05 leaves 5.50
-// of the 7.60 listed pairs per particle to evaluate (4.47 in contact) and 12.9 % fewer
-// instructions than the whole list; narrower still gains little, and refilters more often in
-// motion (docs/performance.md). Results do not depend on it.
-inline constexpr double kActiveSkinFractionOfMinRadius = 0.05;
+// Active skin as a fraction of the smallest radius. On the settled dense bed 0.005 leaves 4.86
+// of the 7.60 listed pairs per particle to evaluate (4.47 in contact; 5.50 at 0.05). The
+// refilters it costs in motion are cheaper than the lanes it saves: against 0.05, +4-20 % on
+// one thread across the benchmark scenes, and 0.002 gains at most 1 % more
+// (docs/performance.md). Results do not depend on it.
+inline constexpr double kActiveSkinFractionOfMinRadius = 0.005;
 
 struct Model {
   SceneDef scene;  // the definition it was built from (bodies, container, laws, settings)
@@ -172,6 +173,9 @@ class World {
   std::size_t ghost_count() const { return partition_.ghost.size(); }
   // How often the threads' split was redone from measured times (rebalance_blocks).
   std::uint64_t thread_rebalance_count() const { return partition_.rebalances; }
+  // How often the force pass refiltered the active pairs (after every list build, and when a
+  // particle had moved 0.45 active skins since the last filtering).
+  std::uint64_t active_pair_filter_count() const { return partition_.filters; }
   // Re-splits the particles among threads as if particle i cost rate_per_particle[i] times the
   // work model (the balancer's own estimate otherwise). For tests: results do not depend on it.
   void set_thread_cost_rates(std::vector<double> rate_per_particle);
@@ -251,6 +255,7 @@ class World {
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> active_incoming;
     std::vector<Vec3> position_at_filter_m;
     bool filter_pending = true;
+    std::uint64_t filters = 0;
     // Ghosts: the particles of cross pairs, packed by their own block right after its drift
     // and at every split (ghost_particle ascending, block b's are [ghost_begin[b], [b + 1])),
     // so that the other block reads them as one contiguous run instead of scattered lines

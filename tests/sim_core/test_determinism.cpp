@@ -104,6 +104,10 @@ TEST_CASE("the split's cross pairs and ghosts are those of the listed pairs acro
   World one(busy_scene(Wetting::kDry, 1)), three(busy_scene(Wetting::kDry, 3));
   one.run_steps(500);
   three.run_steps(500);
+  // On to a step at which the force pass visits cross pairs: in this loose, stirred scene the
+  // pairs within the (narrow) active skin come and go.
+  for (int k = 0; k < 5000 && three.active_cross_pair_count() == 0; ++k)
+    three.step();
   CHECK(one.active_cross_pair_count() == 0);
   CHECK(one.ghost_count() == 0);
   const std::vector<std::uint32_t>& begin = three.thread_block_begin();
