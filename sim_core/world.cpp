@@ -776,6 +776,10 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   // history slots belong to the particle. The container's are those of the particles near it
   // (PairPartition::near_container); every particle is tested against the bodies.
   const auto add_surface_contacts = [&](std::size_t block, ContactBatch& batch) {
+    // The near-container particles lie scattered through the arrays, and their wall
+    // coefficients and histories were where this pass waited most (perf): their lines are
+    // asked for this many particles ahead.
+    constexpr std::uint32_t kNearAhead = 8;
     Vec3* history_of[ContactBatch::kCapacity];
     std::size_t body_of[ContactBatch::kCapacity];
     constexpr std::size_t kContainer = ~std::size_t{0};
@@ -824,9 +828,16 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       if (++lanes == ContactBatch::kCapacity)
         flush();
     };
-    for (std::uint32_t near = part.near_container_begin[block];
-         near < part.near_container_begin[block + 1]; ++near) {
+    const std::uint32_t near_end = part.near_container_begin[block + 1];
+    for (std::uint32_t near = part.near_container_begin[block]; near < near_end; ++near) {
       const std::uint32_t i = part.near_container[near];
+      if (near + kNearAhead < near_end) {
+        const std::uint32_t ahead = part.near_container[near + kNearAhead];
+        __builtin_prefetch(&x[ahead]);
+        __builtin_prefetch(&m.wall_coefficients[ahead]);
+        __builtin_prefetch(&s.floor_tangential_overlap_m[ahead]);
+        __builtin_prefetch(&s.cylinder_tangential_overlap_m[ahead]);
+      }
       const double r = m.radius_m[i];
       if (box.has_floor) {
         const SurfaceContact sc = floor_contact(box, x[i], r);
