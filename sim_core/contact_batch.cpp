@@ -328,15 +328,7 @@ template <bool kGhosts, bool kMotion>
 WETBASE_AVX2 void gather_transposed(ContactBatch& b, std::size_t count, const PairInputs& in) {
   const LaneFields f(b);
   const std::size_t whole = count / 4 * 4;
-  // The coefficients and histories are where the fill waited most (loads of the listed pairs'
-  // arrays, which the lanes visit sparsely); asking for all of the batch's lines first lets
-  // their misses overlap (docs/performance.md).
-  if constexpr (kMotion) {
-    for (std::size_t l = 0; l < count; ++l) {
-      __builtin_prefetch(in.coefficients + 4 * std::size_t{b.pair[l]});
-      __builtin_prefetch(in.history + 3 * std::size_t{b.history_slot[l]});
-    }
-  }
+  // (The pair pass asked for the coefficient and history lines as it listed the lanes.)
   for (std::size_t l = 0; l < whole; l += 4) {
     const Side4 i = side_four<kGhosts>(in, b.first + l, b.first_ghost + l);
     const Side4 j = side_four<kGhosts>(in, b.second + l, b.second_ghost + l);

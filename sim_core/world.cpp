@@ -730,6 +730,10 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
         b.history_slot[l] = slot;
       };
       add_lane(batch, contact_lanes);
+      // The fill waited most on these two lines (the listed pairs' arrays, visited sparsely):
+      // asked for as the lane is listed, their misses overlap the rest of the batch's listing.
+      __builtin_prefetch(&nl.coefficients[k]);
+      __builtin_prefetch(&history[slot]);
       if constexpr (!Moisture::kActive) {
         // Dry: every listed pair is a lane, with no test here. The kernel's outcome for a lane
         // out of contact (a zero force and torque, its history cleared) is what skipping it
