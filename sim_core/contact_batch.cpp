@@ -552,9 +552,10 @@ struct LaneLaw {
   const double qy = py - (pz * sx - px * sz);
   const double qz = pz - (px * sy - py * sx);
   const double rotated_sq = qx * qx + qy * qy + qz * qz;
-  const double scale = std::sqrt(stored_sq / (rotated_sq > 0.0 ? rotated_sq : 1.0));
-  const bool rotate = rotate_history && stored_sq > 0.0;
   const bool rescale = rotated_sq > 0.0;
+  // q * 1.0 is q, bit for bit: one select of the factor instead of one per component.
+  const double scale = rescale ? std::sqrt(stored_sq / (rescale ? rotated_sq : 1.0)) : 1.0;
+  const bool rotate = rotate_history && stored_sq > 0.0;
   return {touching,
           normal_force,
           normal_force > 0.0 ? friction * normal_force : 0.0,
@@ -563,9 +564,9 @@ struct LaneLaw {
           tvx,
           tvy,
           tvz,
-          rotate ? (rescale ? qx * scale : qx) : hx,
-          rotate ? (rescale ? qy * scale : qy) : hy,
-          rotate ? (rescale ? qz * scale : qz) : hz};
+          rotate ? qx * scale : hx,
+          rotate ? qy * scale : hy,
+          rotate ? qz * scale : hz};
 }
 
 // Force on j and the torques about each centre: F = F_n n + F_t, T_i = l_i x (-F_t),
@@ -583,13 +584,13 @@ struct LaneLaw {
                iz = b.lever_first_m[l] * nz;
   const double jx = b.lever_second_m[l] * nx, jy = b.lever_second_m[l] * ny,
                jz = b.lever_second_m[l] * nz;
-  const double gx = -fx, gy = -fy, gz = -fz;
   b.force_x[l] = touching ? law.normal_force * nx + fx : moisture_x;
   b.force_y[l] = touching ? law.normal_force * ny + fy : moisture_y;
   b.force_z[l] = touching ? law.normal_force * nz + fz : moisture_z;
-  b.torque_first_x[l] = touching ? iy * gz - iz * gy : 0.0;
-  b.torque_first_y[l] = touching ? iz * gx - ix * gz : 0.0;
-  b.torque_first_z[l] = touching ? ix * gy - iy * gx : 0.0;
+  // l_i x (-F_t) as (F_t x l_i): (-a) - (-b) and b - a round alike, zeros included.
+  b.torque_first_x[l] = touching ? iz * fy - iy * fz : 0.0;
+  b.torque_first_y[l] = touching ? ix * fz - iz * fx : 0.0;
+  b.torque_first_z[l] = touching ? iy * fx - ix * fy : 0.0;
   b.torque_second_x[l] = touching ? jy * fz - jz * fy : 0.0;
   b.torque_second_y[l] = touching ? jz * fx - jx * fz : 0.0;
   b.torque_second_z[l] = touching ? jx * fy - jy * fx : 0.0;
