@@ -383,7 +383,8 @@ void World::prepare_pair_pass() {
   const ContainerDef& box = m.scene.container;
   const auto& x = nl.position_at_build_m.size() == n ? nl.position_at_build_m : state_.position_m;
   p.walls_near.assign(n, 0);
-  p.near_container.clear();
+  p.near_floor.particles.clear();
+  p.near_cylinder.particles.clear();
   for (std::size_t i = 0; i < n; ++i) {
     const double r = m.radius_m[i] + m.skin_m;
     const double dx = x[i].x - box.center_x_m, dy = x[i].y - box.center_y_m;
@@ -393,12 +394,14 @@ void World::prepare_pair_pass() {
         !(box.cylinder_radius_m - r > 0.0 &&
           dx * dx + dy * dy < (box.cylinder_radius_m - r) * (box.cylinder_radius_m - r));
     p.walls_near[i] = static_cast<std::uint8_t>((near_floor ? 1 : 0) + (near_cylinder ? 1 : 0));
-    if (p.walls_near[i] > 0) {
-      p.near_container.push_back(static_cast<std::uint32_t>(i));
-    } else {
+    if (near_floor)
+      p.near_floor.particles.push_back(static_cast<std::uint32_t>(i));
+    else
       state_.floor_tangential_overlap_m[i] = Vec3{};
+    if (near_cylinder)
+      p.near_cylinder.particles.push_back(static_cast<std::uint32_t>(i));
+    else
       state_.cylinder_tangential_overlap_m[i] = Vec3{};
-    }
   }
 
   partition_pairs();
@@ -517,11 +520,13 @@ void World::partition_pairs() {
   }
   for (std::size_t b = 0; b < blocks; ++b)
     pack_ghosts(b);
-  p.near_container_begin.resize(blocks + 1);
-  for (std::size_t b = 0; b <= blocks; ++b) {
-    p.near_container_begin[b] = static_cast<std::uint32_t>(
-        std::lower_bound(p.near_container.begin(), p.near_container.end(), p.block_begin[b]) -
-        p.near_container.begin());
+  for (PairPartition::NearWall* near : {&p.near_floor, &p.near_cylinder}) {
+    near->begin.resize(blocks + 1);
+    for (std::size_t b = 0; b <= blocks; ++b) {
+      near->begin[b] = static_cast<std::uint32_t>(
+          std::lower_bound(near->particles.begin(), near->particles.end(), p.block_begin[b]) -
+          near->particles.begin());
+    }
   }
   p.active_pairs.resize(blocks);
   p.active_outgoing.resize(blocks);
@@ -778,8 +783,9 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
 
   // Container and body contacts of the second phase's block b, added after the particles'
   // pairs (floor, cylinder, then bodies, for each particle), in batches of the same kernel; the
-  // history slots belong to the particle. The container's are those of the particles near it
-  // (PairPartition::near_container); every particle is tested against the bodies.
+  // history slots belong to the particle. The floor's and the cylinder's are those of the
+  // particles near each (PairPartition::near_floor, near_cylinder); every particle is tested
+  // against the bodies.
   const auto add_surface_contacts = [&](std::size_t block, ContactBatch& batch) {
     // The near-container particles lie scattered through the arrays, and their wall
     // coefficients and histories were where this pass waited most (perf): their lines are
@@ -833,38 +839,48 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       if (++lanes == ContactBatch::kCapacity)
         flush();
     };
-    const std::uint32_t near_end = part.near_container_begin[block + 1];
-    for (std::uint32_t near = part.near_container_begin[block]; near < near_end; ++near) {
-      const std::uint32_t i = part.near_container[near];
-      if (near + kNearAhead < near_end) {
-        const std::uint32_t ahead = part.near_container[near + kNearAhead];
-        __builtin_prefetch(&x[ahead]);
-        __builtin_prefetch(&m.wall_coefficients[ahead]);
-        __builtin_prefetch(&s.floor_tangential_overlap_m[ahead]);
-        __builtin_prefetch(&s.cylinder_tangential_overlap_m[ahead]);
-      }
-      const double r = m.radius_m[i];
-      if (box.has_floor) {
-        const SurfaceContact sc = floor_contact(box, x[i], r);
-        if (sc.overlap_m > 0.0) {
-          surface(i, sc, m.wall_coefficients[i], Vec3{}, s.floor_tangential_overlap_m[i],
-                  kContainer);
-        } else {
-          s.floor_tangential_overlap_m[i] = Vec3{};
+    // Each wall's particles in a loop of their own: most of them touch it, so its branch is
+    // seldom mispredicted. A particle's floor lane still precedes its cylinder lane in the
+    // lanes, so its sum keeps the order floor, cylinder, bodies.
+    const auto near_wall = [&](const PairPartition::NearWall& near, std::vector<Vec3>& histories,
+                               const auto& contact_of) {
+      const std::uint32_t end = near.begin[block + 1];
+      for (std::uint32_t k = near.begin[block]; k < end; ++k) {
+        const std::uint32_t i = near.particles[k];
+        if (k + kNearAhead < end) {
+          const std::uint32_t ahead = near.particles[k + kNearAhead];
+          __builtin_prefetch(&x[ahead]);
+          __builtin_prefetch(&m.wall_coefficients[ahead]);
+          __builtin_prefetch(&histories[ahead]);
         }
+        contact_of(i, m.radius_m[i], histories[i]);
       }
-      if (box.has_cylinder) {
-        // Particles near the wall are mostly clear of it: a test without the square root first,
-        // with a margin so that it never disagrees with cylinder_contact's own overlap test.
-        const double dx = x[i].x - box.center_x_m, dy = x[i].y - box.center_y_m;
-        const double clear = box.cylinder_radius_m - r;
-        if (clear > 0.0 && dx * dx + dy * dy < (1.0 - 1e-9) * clear * clear) {
-          s.cylinder_tangential_overlap_m[i] = Vec3{};
-        } else {
-          surface(i, cylinder_contact(box, x[i], r), m.wall_coefficients[i], Vec3{},
-                  s.cylinder_tangential_overlap_m[i], kContainer);
-        }
-      }
+    };
+    if (box.has_floor) {
+      near_wall(part.near_floor, s.floor_tangential_overlap_m,
+                [&](std::uint32_t i, double r, Vec3& history) {
+                  const SurfaceContact sc = floor_contact(box, x[i], r);
+                  if (sc.overlap_m > 0.0)
+                    surface(i, sc, m.wall_coefficients[i], Vec3{}, history, kContainer);
+                  else
+                    history = Vec3{};
+                });
+    }
+    if (box.has_cylinder) {
+      near_wall(part.near_cylinder, s.cylinder_tangential_overlap_m,
+                [&](std::uint32_t i, double r, Vec3& history) {
+                  // Particles near the wall may be clear of it: a test without the square root
+                  // first, with a margin so that it never disagrees with cylinder_contact's own
+                  // overlap test.
+                  const double dx = x[i].x - box.center_x_m, dy = x[i].y - box.center_y_m;
+                  const double clear = box.cylinder_radius_m - r;
+                  if (clear > 0.0 && dx * dx + dy * dy < (1.0 - 1e-9) * clear * clear) {
+                    history = Vec3{};
+                  } else {
+                    surface(i, cylinder_contact(box, x[i], r), m.wall_coefficients[i], Vec3{},
+                            history, kContainer);
+                  }
+                });
     }
     const std::uint32_t end = body_count > 0 ? part.block_begin[block + 1] : 0;
     for (std::uint32_t i = part.block_begin[block]; i < end; ++i) {

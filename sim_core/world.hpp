@@ -233,12 +233,15 @@ class World {
   // data stay in one core's cache from step to step.
   struct PairPartition {
     std::vector<std::uint32_t> block_begin;
-    // Particles within a skin of the floor or the cylinder when the list was built, ascending;
-    // those of block b are [near_container_begin[b], [b + 1]). walls_near: how many of the two
-    // each particle was near (a term of the split's work model).
-    std::vector<std::uint32_t> near_container;
+    // Particles within a skin of the floor (near_floor) and of the cylinder (near_cylinder)
+    // when the list was built, ascending; those of block b are [begin[b], begin[b + 1]).
+    // walls_near: how many of the two each particle was near (a term of the split's work model).
+    struct NearWall {
+      std::vector<std::uint32_t> particles;
+      std::vector<std::uint32_t> begin;
+    };
+    NearWall near_floor, near_cylinder;
     std::vector<std::uint8_t> walls_near;
-    std::vector<std::uint32_t> near_container_begin;
     std::vector<std::uint32_t> first_offset;  // pairs of first particle i: [i], [i + 1])
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> incoming;  // (pair, slot)
     // Per cross pair, in ascending pair order: the second particle's copy of its tangential
