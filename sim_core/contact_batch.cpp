@@ -1,6 +1,7 @@
 #include "sim_core/contact_batch.hpp"
 
 #include "sim_core/kernel_clones.hpp"
+#include "sim_core/walls.hpp"
 
 #include <bit>
 #include <cmath>
@@ -510,6 +511,43 @@ void contact_normal_batch(ContactBatch& b, std::size_t count) {
     b.normal_z[l] = n.z;
     b.overlap_m[l] = n.overlap_m;
   }
+}
+
+namespace {
+template <class ContactOf>
+[[gnu::always_inline]] inline void wall_lane(ContactBatch& b, std::size_t l,
+                                             const ContactOf& contact_of) {
+  const double radius = b.radius_first_m[l];
+  const SurfaceContact sc = contact_of(Vec3{b.delta_x[l], b.delta_y[l], b.delta_z[l]}, radius);
+  const SurfaceMotion motion = surface_motion(
+      sc, radius, Vec3{b.velocity_first_x[l], b.velocity_first_y[l], b.velocity_first_z[l]},
+      Vec3{b.spin_first_x[l], b.spin_first_y[l], b.spin_first_z[l]}, Vec3{});
+  b.normal_x[l] = sc.normal.x;
+  b.normal_y[l] = sc.normal.y;
+  b.normal_z[l] = sc.normal.z;
+  b.overlap_m[l] = sc.overlap_m;
+  b.lever_first_m[l] = motion.lever_length_m;
+  b.lever_second_m[l] = 0.0;
+  b.velocity_x[l] = motion.velocity_m_per_s.x;
+  b.velocity_y[l] = motion.velocity_m_per_s.y;
+  b.velocity_z[l] = motion.velocity_m_per_s.z;
+  b.normal_spin_rad_per_s[l] = motion.normal_spin_rad_per_s;
+  b.moisture_force_N[l] = 0.0;
+}
+}  // namespace
+
+WETBASE_KERNEL_CLONES
+void floor_lanes_batch(ContactBatch& b, std::size_t begin, std::size_t end,
+                       const ContainerDef& box) {
+  for (std::size_t l = begin; l < end; ++l)
+    wall_lane(b, l, [&](const Vec3& center, double r) { return floor_contact(box, center, r); });
+}
+
+WETBASE_KERNEL_CLONES
+void cylinder_lanes_batch(ContactBatch& b, std::size_t begin, std::size_t end,
+                          const ContainerDef& box) {
+  for (std::size_t l = begin; l < end; ++l)
+    wall_lane(b, l, [&](const Vec3& center, double r) { return cylinder_contact(box, center, r); });
 }
 
 namespace {

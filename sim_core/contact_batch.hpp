@@ -3,6 +3,7 @@
 #include <cstddef>
 
 #include "sim_core/material.hpp"
+#include "sim_core/scene.hpp"
 #include "sim_core/vec3.hpp"
 
 namespace wetbase::sim {
@@ -122,6 +123,18 @@ void contact_geometry_batch(ContactBatch& batch, std::size_t count);
 // The normal and the overlap alone, by the same operations as contact_geometry_batch (so the
 // same values): a gap lane's force is the moisture force along the normal.
 void contact_normal_batch(ContactBatch& batch, std::size_t count);
+// Wall lanes [begin, end): each lane's particle (the first) against the container's floor or
+// cylinder, at rest. The caller sets the particle's centre in delta_x/y/z (a wall lane has no
+// second particle), its radius_first_m, velocity_first_* and spin_first_*; these set the normal,
+// overlap, levers (lever_second_m 0), relative velocity at the contact, normal spin and a zero
+// moisture force, as floor_contact / cylinder_contact and surface_motion give them for one lane
+// (walls.hpp). A lane out of contact (overlap <= 0) goes through hertz_mindlin_batch like any
+// other: a zero torque, a zero force and its history cleared. Vectorised like the kernels.
+void floor_lanes_batch(ContactBatch& batch, std::size_t begin, std::size_t end,
+                       const ContainerDef& box);
+void cylinder_lanes_batch(ContactBatch& batch, std::size_t begin, std::size_t end,
+                          const ContainerDef& box);
+
 // How hertz_mindlin_batch evaluates the Coulomb slip and cap; every path gives the same bits.
 // kStickingFirst: every lane without the slip reset's division and the cap's square root and
 // division, then again in full only the lanes within 1 % of the Coulomb limit (where few

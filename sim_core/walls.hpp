@@ -33,4 +33,21 @@ inline SurfaceContact cylinder_contact(const ContainerDef& c, const Vec3& center
   return s;
 }
 
+// The contact's lever (from the sphere centre to the contact point, along the normal), the
+// relative velocity there (surface's minus sphere's) and the spin about the normal, for a
+// sphere of radius_m moving at v and spinning at w against a surface moving at
+// surface_velocity (without rotation). One formula for the force pass's scalar lanes (bodies)
+// and its wall batches, so that both give the same bits.
+struct SurfaceMotion {
+  double lever_length_m;
+  Vec3 velocity_m_per_s;
+  double normal_spin_rad_per_s;
+};
+inline SurfaceMotion surface_motion(const SurfaceContact& sc, double radius_m, const Vec3& v,
+                                    const Vec3& w, const Vec3& surface_velocity) {
+  const double lever_length = radius_m - 0.5 * sc.overlap_m;
+  const Vec3 lever = lever_length * sc.normal;
+  return {lever_length, surface_velocity - (v + cross(w, lever)), 0.5 * dot(w, sc.normal)};
+}
+
 }  // namespace wetbase::sim

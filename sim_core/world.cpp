@@ -818,20 +818,19 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
           s.body_force_scratch_N[body][i] = 0.0;
         return;
       }
-      const double lever_length = m.radius_m[i] - 0.5 * sc.overlap_m;
-      const Vec3 lever = lever_length * sc.normal;
-      const Vec3 velocity = surface_velocity - (v[i] + cross(w[i], lever));
+      const SurfaceMotion motion = surface_motion(sc, m.radius_m[i], v[i], w[i], surface_velocity);
+      const Vec3& velocity = motion.velocity_m_per_s;
       batch.pair[lanes] = i;
       batch.normal_x[lanes] = sc.normal.x;
       batch.normal_y[lanes] = sc.normal.y;
       batch.normal_z[lanes] = sc.normal.z;
       batch.overlap_m[lanes] = sc.overlap_m;
-      batch.lever_first_m[lanes] = lever_length;
+      batch.lever_first_m[lanes] = motion.lever_length_m;
       batch.lever_second_m[lanes] = 0.0;
       batch.velocity_x[lanes] = velocity.x;
       batch.velocity_y[lanes] = velocity.y;
       batch.velocity_z[lanes] = velocity.z;
-      batch.normal_spin_rad_per_s[lanes] = 0.5 * dot(w[i], sc.normal);
+      batch.normal_spin_rad_per_s[lanes] = motion.normal_spin_rad_per_s;
       batch.moisture_force_N[lanes] = 0.0;
       batch.set_law_inputs(lanes, c, history);
       history_of[lanes] = &history;
@@ -839,11 +838,14 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       if (++lanes == ContactBatch::kCapacity)
         flush();
     };
-    // Each wall's particles in a loop of their own: most of them touch it, so its branch is
-    // seldom mispredicted. A particle's floor lane still precedes its cylinder lane in the
-    // lanes, so its sum keeps the order floor, cylinder, bodies.
+    // Each wall's listed particles are lanes, touching or not (95 % of those near the floor
+    // touch it, 83 % of those near the cylinder), with no branch: a loop copies each one's
+    // centre, motion, coefficients and history into the batch, and the wall's geometry runs
+    // vectorised over its lanes (floor_lanes_batch, cylinder_lanes_batch). All floor lanes
+    // precede all cylinder lanes, so a particle's sum still runs pairs, floor, cylinder, bodies.
     const auto near_wall = [&](const PairPartition::NearWall& near, std::vector<Vec3>& histories,
-                               const auto& contact_of) {
+                               const auto& wall_geometry) {
+      std::size_t first_lane = lanes;  // this wall's lanes of the batch: [first_lane, lanes)
       const std::uint32_t end = near.begin[block + 1];
       for (std::uint32_t k = near.begin[block]; k < end; ++k) {
         const std::uint32_t i = near.particles[k];
@@ -853,33 +855,38 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
           __builtin_prefetch(&m.wall_coefficients[ahead]);
           __builtin_prefetch(&histories[ahead]);
         }
-        contact_of(i, m.radius_m[i], histories[i]);
+        const std::size_t l = lanes;
+        batch.pair[l] = i;
+        batch.delta_x[l] = x[i].x;
+        batch.delta_y[l] = x[i].y;
+        batch.delta_z[l] = x[i].z;
+        batch.radius_first_m[l] = m.radius_m[i];
+        batch.velocity_first_x[l] = v[i].x;
+        batch.velocity_first_y[l] = v[i].y;
+        batch.velocity_first_z[l] = v[i].z;
+        batch.spin_first_x[l] = w[i].x;
+        batch.spin_first_y[l] = w[i].y;
+        batch.spin_first_z[l] = w[i].z;
+        batch.set_law_inputs(l, m.wall_coefficients[i], histories[i]);
+        history_of[l] = &histories[i];
+        body_of[l] = kContainer;
+        if (++lanes == ContactBatch::kCapacity) {
+          wall_geometry(first_lane, lanes);
+          flush();
+          first_lane = 0;
+        }
       }
+      wall_geometry(first_lane, lanes);
     };
     if (box.has_floor) {
-      near_wall(part.near_floor, s.floor_tangential_overlap_m,
-                [&](std::uint32_t i, double r, Vec3& history) {
-                  const SurfaceContact sc = floor_contact(box, x[i], r);
-                  if (sc.overlap_m > 0.0)
-                    surface(i, sc, m.wall_coefficients[i], Vec3{}, history, kContainer);
-                  else
-                    history = Vec3{};
-                });
+      near_wall(
+          part.near_floor, s.floor_tangential_overlap_m,
+          [&](std::size_t begin, std::size_t end) { floor_lanes_batch(batch, begin, end, box); });
     }
     if (box.has_cylinder) {
       near_wall(part.near_cylinder, s.cylinder_tangential_overlap_m,
-                [&](std::uint32_t i, double r, Vec3& history) {
-                  // Particles near the wall may be clear of it: a test without the square root
-                  // first, with a margin so that it never disagrees with cylinder_contact's own
-                  // overlap test.
-                  const double dx = x[i].x - box.center_x_m, dy = x[i].y - box.center_y_m;
-                  const double clear = box.cylinder_radius_m - r;
-                  if (clear > 0.0 && dx * dx + dy * dy < (1.0 - 1e-9) * clear * clear) {
-                    history = Vec3{};
-                  } else {
-                    surface(i, cylinder_contact(box, x[i], r), m.wall_coefficients[i], Vec3{},
-                            history, kContainer);
-                  }
+                [&](std::size_t begin, std::size_t end) {
+                  cylinder_lanes_batch(batch, begin, end, box);
                 });
     }
     const std::uint32_t end = body_count > 0 ? part.block_begin[block + 1] : 0;

@@ -3,6 +3,7 @@
 // contacts). Equality is bitwise: the batch performs the same IEEE operations in the same order,
 // and the state hashes and golden numbers of the engine rest on that.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstring>
 #include <iterator>
 #include <random>
@@ -10,6 +11,7 @@
 
 #include "sim_core/contact_batch.hpp"
 #include "sim_core/contact_hertz_mindlin.hpp"
+#include "sim_core/walls.hpp"
 #include "tests/sim_core/fixtures.hpp"
 
 using namespace wetbase::test;
@@ -272,6 +274,110 @@ TEST_CASE("dry lanes apart or with coincident centres carry nothing", "[contact]
   CHECK(batch.normal_x[0] == 0.0);
   CHECK(batch.normal_y[0] == 0.0);
   CHECK(batch.normal_z[0] == 0.0);
+}
+
+TEST_CASE("wall lanes hold the scalar wall contact's geometry bit for bit", "[contact][batch]") {
+  // The force pass's floor and cylinder lanes (World::compute_forces_with): each listed particle
+  // is a lane, touching or not. Their geometry must be what floor_contact / cylinder_contact and
+  // surface_motion give one particle (what the pass set lane by lane before); a lane out of
+  // contact must carry nothing after the kernel. Ranges start past lane 0 and leave every
+  // remainder of the vector loops.
+  ContainerDef box;
+  box.floor_z_m = -0.01;
+  box.cylinder_radius_m = 0.13;
+  box.center_x_m = 0.002;
+  box.center_y_m = -0.001;
+  const PairCoefficients c = pair_coefficients(kGranite, 0.006, sphere_mass_kg(kGranite, 0.006),
+                                               kSteel, kInfinite, kInfinite, 0.07);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const auto vec = [&](double scale) {
+    return Vec3{scale * unit(rng), scale * unit(rng), scale * unit(rng)};
+  };
+  for (const bool floor : {true, false}) {
+    for (std::size_t begin : {0u, 3u}) {
+      for (std::size_t end = begin + 1; end <= begin + 9; ++end) {
+        ContactBatch batch;
+        std::vector<Vec3> center(end), v(end), w(end);
+        std::vector<double> radius(end);
+        for (std::size_t l = begin; l < end; ++l) {
+          radius[l] = 0.004 + 0.002 * (unit(rng) + 1.0);
+          const double gap = 2e-5 * unit(rng);  // touching about half the time
+          if (floor) {
+            center[l] = {0.1 * unit(rng), 0.1 * unit(rng), box.floor_z_m + radius[l] + gap};
+          } else if (l == begin + 1) {
+            center[l] = {box.center_x_m, box.center_y_m, 0.05};  // on the axis: no direction
+          } else {
+            const double angle = 3.2 * unit(rng);
+            const double rho = box.cylinder_radius_m - radius[l] - gap;
+            center[l] = {box.center_x_m + rho * std::cos(angle),
+                         box.center_y_m + rho * std::sin(angle), 0.1 * unit(rng)};
+          }
+          v[l] = vec(0.5);
+          w[l] = vec(50.0);
+          batch.delta_x[l] = center[l].x;
+          batch.delta_y[l] = center[l].y;
+          batch.delta_z[l] = center[l].z;
+          batch.radius_first_m[l] = radius[l];
+          batch.set_motion(l, v[l], w[l], Vec3{}, Vec3{});
+          batch.set_law_inputs(l, c, vec(1e-6));
+        }
+        if (floor)
+          floor_lanes_batch(batch, begin, end, box);
+        else
+          cylinder_lanes_batch(batch, begin, end, box);
+        for (std::size_t l = begin; l < end; ++l) {
+          INFO((floor ? "floor" : "cylinder")
+               << " lanes [" << begin << ", " << end << ") lane " << l);
+          const SurfaceContact sc = floor ? floor_contact(box, center[l], radius[l])
+                                          : cylinder_contact(box, center[l], radius[l]);
+          const SurfaceMotion motion = surface_motion(sc, radius[l], v[l], w[l], Vec3{});
+          CHECK(same_bits(batch.normal_x[l], sc.normal.x));
+          CHECK(same_bits(batch.normal_y[l], sc.normal.y));
+          CHECK(same_bits(batch.normal_z[l], sc.normal.z));
+          CHECK(same_bits(batch.overlap_m[l], sc.overlap_m));
+          CHECK(same_bits(batch.lever_first_m[l], motion.lever_length_m));
+          CHECK(batch.lever_second_m[l] == 0.0);
+          CHECK(same_bits(batch.velocity_x[l], motion.velocity_m_per_s.x));
+          CHECK(same_bits(batch.velocity_y[l], motion.velocity_m_per_s.y));
+          CHECK(same_bits(batch.velocity_z[l], motion.velocity_m_per_s.z));
+          CHECK(same_bits(batch.normal_spin_rad_per_s[l], motion.normal_spin_rad_per_s));
+          CHECK(batch.moisture_force_N[l] == 0.0);
+        }
+        // The kernel over the wall's lanes: those out of contact carry nothing.
+        ContactBatch lanes_only;
+        const std::size_t count = end - begin;
+        for (std::size_t k = 0; k < count; ++k) {
+          for (const auto field :
+               {&ContactBatch::normal_x, &ContactBatch::normal_y, &ContactBatch::normal_z,
+                &ContactBatch::overlap_m, &ContactBatch::lever_first_m,
+                &ContactBatch::lever_second_m, &ContactBatch::velocity_x, &ContactBatch::velocity_y,
+                &ContactBatch::velocity_z, &ContactBatch::normal_spin_rad_per_s,
+                &ContactBatch::moisture_force_N, &ContactBatch::normal_stiffness,
+                &ContactBatch::tangential_stiffness, &ContactBatch::normal_damping,
+                &ContactBatch::tangential_damping, &ContactBatch::history_x,
+                &ContactBatch::history_y, &ContactBatch::history_z})
+            (lanes_only.*field)[k] = (batch.*field)[begin + k];
+        }
+        hertz_mindlin_batch(lanes_only, count, 0.3, 1e-6);
+        std::size_t apart = 0;
+        for (std::size_t k = 0; k < count; ++k) {
+          if (lanes_only.overlap_m[k] > 0.0)
+            continue;
+          ++apart;
+          const double out[] = {lanes_only.force_x[k],        lanes_only.force_y[k],
+                                lanes_only.force_z[k],        lanes_only.torque_first_x[k],
+                                lanes_only.torque_first_y[k], lanes_only.torque_first_z[k],
+                                lanes_only.history_x[k],      lanes_only.history_y[k],
+                                lanes_only.history_z[k]};
+          for (double value : out)
+            CHECK(value == 0.0);  // a zero of either sign
+        }
+        if (!floor && count >= 2)
+          CHECK(apart >= 1);  // the lane on the axis
+      }
+    }
+  }
 }
 
 TEST_CASE("lanes filled by gathers hold what the pair-by-pair copy writes", "[contact][batch]") {
