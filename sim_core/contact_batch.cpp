@@ -1,7 +1,6 @@
 #include "sim_core/contact_batch.hpp"
 
 #include "sim_core/kernel_clones.hpp"
-#include "sim_core/walls.hpp"
 
 #include <bit>
 #include <cmath>
@@ -522,17 +521,7 @@ template <class ContactOf>
   const SurfaceMotion motion = surface_motion(
       sc, radius, Vec3{b.velocity_first_x[l], b.velocity_first_y[l], b.velocity_first_z[l]},
       Vec3{b.spin_first_x[l], b.spin_first_y[l], b.spin_first_z[l]}, Vec3{});
-  b.normal_x[l] = sc.normal.x;
-  b.normal_y[l] = sc.normal.y;
-  b.normal_z[l] = sc.normal.z;
-  b.overlap_m[l] = sc.overlap_m;
-  b.lever_first_m[l] = motion.lever_length_m;
-  b.lever_second_m[l] = 0.0;
-  b.velocity_x[l] = motion.velocity_m_per_s.x;
-  b.velocity_y[l] = motion.velocity_m_per_s.y;
-  b.velocity_z[l] = motion.velocity_m_per_s.z;
-  b.normal_spin_rad_per_s[l] = motion.normal_spin_rad_per_s;
-  b.moisture_force_N[l] = 0.0;
+  b.set_surface_geometry(l, sc, motion);
 }
 }  // namespace
 

@@ -5,6 +5,7 @@
 #include "sim_core/material.hpp"
 #include "sim_core/scene.hpp"
 #include "sim_core/vec3.hpp"
+#include "sim_core/walls.hpp"
 
 namespace wetbase::sim {
 
@@ -67,6 +68,22 @@ struct alignas(64) ContactBatch {
     spin_second_x[l] = w_second.x;
     spin_second_y[l] = w_second.y;
     spin_second_z[l] = w_second.z;
+  }
+  // Lane l's geometry for a contact with a rigid surface (wall and body lanes): what
+  // contact_geometry_batch computes for a pair, with no second particle (lever_second_m 0) and
+  // no moisture force.
+  void set_surface_geometry(std::size_t l, const SurfaceContact& sc, const SurfaceMotion& motion) {
+    normal_x[l] = sc.normal.x;
+    normal_y[l] = sc.normal.y;
+    normal_z[l] = sc.normal.z;
+    overlap_m[l] = sc.overlap_m;
+    lever_first_m[l] = motion.lever_length_m;
+    lever_second_m[l] = 0.0;
+    velocity_x[l] = motion.velocity_m_per_s.x;
+    velocity_y[l] = motion.velocity_m_per_s.y;
+    velocity_z[l] = motion.velocity_m_per_s.z;
+    normal_spin_rad_per_s[l] = motion.normal_spin_rad_per_s;
+    moisture_force_N[l] = 0.0;
   }
   // Lane l's contact coefficients and stored tangential history (every lane).
   void set_law_inputs(std::size_t l, const PairCoefficients& c, const Vec3& history) {

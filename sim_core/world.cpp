@@ -818,20 +818,9 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
           s.body_force_scratch_N[body][i] = 0.0;
         return;
       }
-      const SurfaceMotion motion = surface_motion(sc, m.radius_m[i], v[i], w[i], surface_velocity);
-      const Vec3& velocity = motion.velocity_m_per_s;
       batch.pair[lanes] = i;
-      batch.normal_x[lanes] = sc.normal.x;
-      batch.normal_y[lanes] = sc.normal.y;
-      batch.normal_z[lanes] = sc.normal.z;
-      batch.overlap_m[lanes] = sc.overlap_m;
-      batch.lever_first_m[lanes] = motion.lever_length_m;
-      batch.lever_second_m[lanes] = 0.0;
-      batch.velocity_x[lanes] = velocity.x;
-      batch.velocity_y[lanes] = velocity.y;
-      batch.velocity_z[lanes] = velocity.z;
-      batch.normal_spin_rad_per_s[lanes] = motion.normal_spin_rad_per_s;
-      batch.moisture_force_N[lanes] = 0.0;
+      batch.set_surface_geometry(lanes, sc,
+                                 surface_motion(sc, m.radius_m[i], v[i], w[i], surface_velocity));
       batch.set_law_inputs(lanes, c, history);
       history_of[lanes] = &history;
       body_of[lanes] = body;
