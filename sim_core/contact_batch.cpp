@@ -580,7 +580,8 @@ struct LaneLaw {
   const double qz = pz - (px * sy - py * sx);
   const double rotated_sq = qx * qx + qy * qy + qz * qz;
   const bool rescale = rotated_sq > 0.0;
-  // q * 1.0 is q, bit for bit: one select of the factor instead of one per component.
+  // One select of the factor instead of one per component: q * 1.0 is q, bit for bit. (The
+  // inner guard only keeps the unused lanes' quotient finite.)
   const double scale = rescale ? std::sqrt(stored_sq / (rescale ? rotated_sq : 1.0)) : 1.0;
   const bool rotate = rotate_history && stored_sq > 0.0;
   return {touching,
