@@ -69,6 +69,21 @@ struct alignas(64) ContactBatch {
     spin_second_y[l] = w_second.y;
     spin_second_z[l] = w_second.z;
   }
+  // A wall lane's particle (floor_lanes_batch, cylinder_lanes_batch): its centre in delta_*
+  // (a wall lane has no second particle), its radius, velocity and spin as the first's.
+  void set_wall_particle(std::size_t l, const Vec3& center, double radius, const Vec3& v,
+                         const Vec3& w) {
+    delta_x[l] = center.x;
+    delta_y[l] = center.y;
+    delta_z[l] = center.z;
+    radius_first_m[l] = radius;
+    velocity_first_x[l] = v.x;
+    velocity_first_y[l] = v.y;
+    velocity_first_z[l] = v.z;
+    spin_first_x[l] = w.x;
+    spin_first_y[l] = w.y;
+    spin_first_z[l] = w.z;
+  }
   // Lane l's geometry for a contact with a rigid surface (wall and body lanes): what
   // contact_geometry_batch computes for a pair, with no second particle (lever_second_m 0) and
   // no moisture force.
@@ -141,11 +156,10 @@ void contact_geometry_batch(ContactBatch& batch, std::size_t count);
 // same values): a gap lane's force is the moisture force along the normal.
 void contact_normal_batch(ContactBatch& batch, std::size_t count);
 // Wall lanes [begin, end): each lane's particle (the first) against the container's floor or
-// cylinder, at rest. The caller sets the particle's centre in delta_x/y/z (a wall lane has no
-// second particle), its radius_first_m, velocity_first_* and spin_first_*; these set the normal,
-// overlap, levers (lever_second_m 0), relative velocity at the contact, normal spin and a zero
-// moisture force, as floor_contact / cylinder_contact and surface_motion give them for one lane
-// (walls.hpp). A lane out of contact (overlap <= 0) goes through hertz_mindlin_batch like any
+// cylinder, at rest. The caller sets the particle (ContactBatch::set_wall_particle); these set the
+// normal, overlap, levers (lever_second_m 0), relative velocity at the contact, normal spin and a
+// zero moisture force, as floor_contact / cylinder_contact and surface_motion give them for one
+// lane (walls.hpp). A lane out of contact (overlap <= 0) goes through hertz_mindlin_batch like any
 // other: a zero torque, a zero force and its history cleared. Vectorised like the kernels.
 void floor_lanes_batch(ContactBatch& batch, std::size_t begin, std::size_t end,
                        const ContainerDef& box);

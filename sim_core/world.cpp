@@ -787,9 +787,9 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   // particles near each (PairPartition::near_floor, near_cylinder); every particle is tested
   // against the bodies.
   const auto add_surface_contacts = [&](std::size_t block, ContactBatch& batch) {
-    // The near-container particles lie scattered through the arrays, and their wall
-    // coefficients and histories were where this pass waited most (perf): their lines are
-    // asked for this many particles ahead.
+    // The particles near a wall lie scattered through the arrays, and their wall coefficients
+    // and histories were where this pass waited most (perf): their lines are asked for this
+    // many particles ahead.
     constexpr std::uint32_t kNearAhead = 8;
     Vec3* history_of[ContactBatch::kCapacity];
     std::size_t body_of[ContactBatch::kCapacity];
@@ -809,13 +809,14 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       }
       lanes = 0;
     };
-    // Contact of particle i (body 1) with a rigid surface (body 2) moving at surface_velocity.
-    const auto surface = [&](std::uint32_t i, const SurfaceContact& sc, const PairCoefficients& c,
-                             const Vec3& surface_velocity, Vec3& history, std::size_t body) {
+    // Contact of particle i with body `body`, whose surface moves at surface_velocity (the
+    // walls' lanes are set by near_wall below).
+    const auto body_surface = [&](std::uint32_t i, const SurfaceContact& sc,
+                                  const PairCoefficients& c, const Vec3& surface_velocity,
+                                  Vec3& history, std::size_t body) {
       if (sc.overlap_m <= 0.0) {
         history = Vec3{};
-        if (body != kContainer)
-          s.body_force_scratch_N[body][i] = 0.0;
+        s.body_force_scratch_N[body][i] = 0.0;
         return;
       }
       batch.pair[lanes] = i;
@@ -846,16 +847,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
         }
         const std::size_t l = lanes;
         batch.pair[l] = i;
-        batch.delta_x[l] = x[i].x;
-        batch.delta_y[l] = x[i].y;
-        batch.delta_z[l] = x[i].z;
-        batch.radius_first_m[l] = m.radius_m[i];
-        batch.velocity_first_x[l] = v[i].x;
-        batch.velocity_first_y[l] = v[i].y;
-        batch.velocity_first_z[l] = v[i].z;
-        batch.spin_first_x[l] = w[i].x;
-        batch.spin_first_y[l] = w[i].y;
-        batch.spin_first_z[l] = w[i].z;
+        batch.set_wall_particle(l, x[i], m.radius_m[i], v[i], w[i]);
         batch.set_law_inputs(l, m.wall_coefficients[i], histories[i]);
         history_of[l] = &histories[i];
         body_of[l] = kContainer;
@@ -893,7 +885,8 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
                 ? pair_coefficients(m.pair(m.material[i], def.material), r, m.mass_kg[i],
                                     sc.surface_radius_m, kInfinite, alpha)
                 : PairCoefficients{};
-        surface(i, sc, c, {0.0, 0.0, bs.velocity_z_m_per_s}, s.body_tangential_overlap_m[b][i], b);
+        body_surface(i, sc, c, {0.0, 0.0, bs.velocity_z_m_per_s}, s.body_tangential_overlap_m[b][i],
+                     b);
       }
     }
     flush();

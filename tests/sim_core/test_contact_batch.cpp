@@ -315,11 +315,7 @@ TEST_CASE("wall lanes hold the scalar wall contact's geometry bit for bit", "[co
           }
           v[l] = vec(0.5);
           w[l] = vec(50.0);
-          batch.delta_x[l] = center[l].x;
-          batch.delta_y[l] = center[l].y;
-          batch.delta_z[l] = center[l].z;
-          batch.radius_first_m[l] = radius[l];
-          batch.set_motion(l, v[l], w[l], Vec3{}, Vec3{});
+          batch.set_wall_particle(l, center[l], radius[l], v[l], w[l]);
           batch.set_law_inputs(l, c, vec(1e-6));
         }
         if (floor)
