@@ -481,8 +481,11 @@ void World::partition_pairs() {
     for (std::uint32_t i = p.block_begin[b]; i < p.block_begin[b + 1]; ++i)
       p.modeled_cost[b] += cost[i];
   }
-  p.busy.assign(blocks, {});
-  p.steps_timed = 0;
+  // The balancer's window goes on across splits: a list build re-splits by the model, which
+  // does not tell how long the blocks took (in a falling column the list is rebuilt every
+  // 200 steps or so, far more often than a window).
+  if (p.busy.size() != blocks)
+    p.reset_balance_window(blocks);
 
   p.incoming.assign(blocks, {});
   p.cross_history_m.clear();
@@ -554,6 +557,7 @@ void World::set_thread_cost_rates(std::vector<double> rate_per_particle) {
   }
   partition_.cost_rate = std::move(rate_per_particle);
   partition_pairs();
+  partition_.reset_balance_window(partition_.busy.size());
 }
 
 namespace {
@@ -567,32 +571,36 @@ constexpr double kRebalanceThreshold = 1.05;
 void World::rebalance_blocks() {
   PairPartition& p = partition_;
   const std::size_t blocks = p.busy.size();
-  if (blocks < 2 || ++p.steps_timed < kRebalanceWindowSteps)
+  if (blocks < 2)
+    return;
+  for (std::size_t b = 0; b < blocks; ++b)
+    p.modeled_work[b] += p.modeled_cost[b];
+  if (++p.steps_timed < kRebalanceWindowSteps)
     return;
   double busy_total = 0.0, busy_max = 0.0, modeled_total = 0.0;
   for (std::size_t b = 0; b < blocks; ++b) {
     busy_total += p.busy[b].seconds;
     busy_max = std::max(busy_max, p.busy[b].seconds);
-    modeled_total += p.modeled_cost[b];
+    modeled_total += p.modeled_work[b];
   }
   const double busy_mean = busy_total / static_cast<double>(blocks);
   if (!(busy_max > kRebalanceThreshold * busy_mean) || !(modeled_total > 0.0)) {
-    p.busy.assign(blocks, {});
-    p.steps_timed = 0;
+    p.reset_balance_window(blocks);
     return;
   }
   // Each block's particles cost, per unit of the model, what its busy time says relative to
   // all blocks': scale their rates by that, so that the next split balances measured time.
   for (std::size_t b = 0; b < blocks; ++b) {
-    if (!(p.modeled_cost[b] > 0.0) || !(p.busy[b].seconds > 0.0))
+    if (!(p.modeled_work[b] > 0.0) || !(p.busy[b].seconds > 0.0))
       continue;
     const double correction =
-        (p.busy[b].seconds / p.modeled_cost[b]) / (busy_total / modeled_total);
+        (p.busy[b].seconds / p.modeled_work[b]) / (busy_total / modeled_total);
     for (std::uint32_t i = p.block_begin[b]; i < p.block_begin[b + 1]; ++i)
       p.cost_rate[i] *= correction;
   }
   ++p.rebalances;
   partition_pairs();
+  p.reset_balance_window(blocks);
 }
 
 template <class Moisture>

@@ -174,6 +174,8 @@ class World {
   std::size_t ghost_count() const { return partition_.ghost.size(); }
   // How often the threads' split was redone from measured times (rebalance_blocks).
   std::uint64_t thread_rebalance_count() const { return partition_.rebalances; }
+  // Steps timed in the balancer's current window (list builds do not restart it).
+  std::uint64_t balance_window_steps() const { return partition_.steps_timed; }
   // How often the force pass refiltered the active pairs (after every list build, and when a
   // particle had moved 0.45 active skins since the last filtering).
   std::uint64_t active_pair_filter_count() const { return partition_.filters; }
@@ -276,12 +278,20 @@ class World {
     // blocks' measured busy times (rebalance_blocks); not state, results do not depend on it.
     std::vector<double> cost_rate;
     std::vector<double> modeled_cost;  // per block, at the split
+    // The balancer's window, which list builds do not interrupt: per block, the seconds its
+    // passes took and the modeled cost of the splits it had, summed over the window's steps.
     struct alignas(64) BusyTime {
       double seconds = 0.0;
     };
-    std::vector<BusyTime> busy;  // per block, since the split
+    std::vector<BusyTime> busy;
+    std::vector<double> modeled_work;
     std::uint64_t steps_timed = 0;
     std::uint64_t rebalances = 0;
+    void reset_balance_window(std::size_t blocks) {
+      busy.assign(blocks, {});
+      modeled_work.assign(blocks, 0.0);
+      steps_timed = 0;
+    }
   };
   PairPartition partition_;
   std::vector<ContactBatch> batches_;      // kernel scratch, one per thread

@@ -98,6 +98,22 @@ TEST_CASE("re-splitting the threads' work mid-run leaves the results bit-identic
   }
 }
 
+TEST_CASE("the balancer's timing window goes on across list builds", "[determinism]") {
+  // A list build re-splits by the work model alone. Were it to restart the window, a run whose
+  // list is rebuilt more often than the window's length (a falling column: every 200 steps or
+  // so) would never correct the model by the measured times.
+  World two(busy_scene(Wetting::kDry, 2));
+  const std::uint64_t builds_before = two.state().neighbors.build_count;
+  constexpr std::uint64_t kSteps = 600;  // below the window's 1000 steps
+  two.run_steps(kSteps);
+  REQUIRE(two.state().neighbors.build_count > builds_before);  // the list was rebuilt
+  CHECK(two.balance_window_steps() == kSteps);
+  CHECK(two.thread_rebalance_count() == 0);
+  // Setting the rates re-splits on purpose: the times measured so far are of the old rates.
+  two.set_thread_cost_rates(std::vector<double>(two.particle_count(), 1.0));
+  CHECK(two.balance_window_steps() == 0);
+}
+
 TEST_CASE("the split's cross pairs and ghosts are those of the listed pairs across blocks",
           "[determinism]") {
   // What bench reports as the cost of the split, recounted from the list and the blocks.
