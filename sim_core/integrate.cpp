@@ -10,6 +10,8 @@ namespace wetbase::sim {
 
 namespace {
 // OR-ing every comparison, with no branch: the || of a scalar loop branched on each particle.
+// kPerParticle: each particle's filter limit from a.filter_limit_sq, else filter_limit_sq.
+template <bool kPerParticle>
 DisplacementFlags kick_drift_scalar(const KickDriftArrays& a, std::size_t begin, std::size_t end,
                                     double dt_s, double build_limit_sq, double filter_limit_sq) {
   const double half = 0.5 * dt_s;
@@ -21,7 +23,8 @@ DisplacementFlags kick_drift_scalar(const KickDriftArrays& a, std::size_t begin,
     a.position_m[i] += dt_s * a.velocity_m_per_s[i];
     if (test) {
       moved |= norm_sq(a.position_m[i] - a.position_at_build_m[i]) > build_limit_sq;
-      moved_active |= norm_sq(a.position_m[i] - a.position_at_filter_m[i]) > filter_limit_sq;
+      moved_active |= norm_sq(a.position_m[i] - a.position_at_filter_m[i]) >
+                      (kPerParticle ? a.filter_limit_sq[i] : filter_limit_sq);
     }
   }
   return {moved != 0, moved_active != 0};
@@ -74,6 +77,7 @@ WETBASE_AVX2 inline __m256d distance_sq(const Rows3& a, const Rows3& b) {
   return _mm256_add_pd(_mm256_add_pd(x, y), z);
 }
 
+template <bool kPerParticle>
 WETBASE_AVX2 DisplacementFlags kick_drift_avx2(const KickDriftArrays& a, std::size_t begin,
                                                std::size_t end, double dt_s, double build_limit_sq,
                                                double filter_limit_sq) {
@@ -101,12 +105,14 @@ WETBASE_AVX2 DisplacementFlags kick_drift_avx2(const KickDriftArrays& a, std::si
           moved, _mm256_cmp_pd(distance_sq(position, load_rows(a.position_at_build_m + i)),
                                build_limit, _CMP_GT_OQ));
       moved_active = _mm256_or_pd(
-          moved_active, _mm256_cmp_pd(distance_sq(position, load_rows(a.position_at_filter_m + i)),
-                                      filter_limit, _CMP_GT_OQ));
+          moved_active,
+          _mm256_cmp_pd(distance_sq(position, load_rows(a.position_at_filter_m + i)),
+                        kPerParticle ? _mm256_loadu_pd(a.filter_limit_sq + i) : filter_limit,
+                        _CMP_GT_OQ));
     }
   }
   const DisplacementFlags rest =
-      kick_drift_scalar(a, i, end, dt_s, build_limit_sq, filter_limit_sq);
+      kick_drift_scalar<kPerParticle>(a, i, end, dt_s, build_limit_sq, filter_limit_sq);
   return {rest.moved || _mm256_movemask_pd(moved) != 0,
           rest.moved_active || _mm256_movemask_pd(moved_active) != 0};
 }
@@ -118,11 +124,16 @@ DisplacementFlags kick_drift(const KickDriftArrays& a, std::size_t begin, std::s
                              KickDriftPath path) {
 #ifdef WETBASE_X86_INTRINSICS
   static const bool avx2 = cpu_has_avx2();
-  if (path == KickDriftPath::kMachine && avx2)
-    return kick_drift_avx2(a, begin, end, dt_s, build_limit_sq, filter_limit_sq);
+  if (path == KickDriftPath::kMachine && avx2) {
+    return a.filter_limit_sq != nullptr
+               ? kick_drift_avx2<true>(a, begin, end, dt_s, build_limit_sq, filter_limit_sq)
+               : kick_drift_avx2<false>(a, begin, end, dt_s, build_limit_sq, filter_limit_sq);
+  }
 #endif
   (void)path;
-  return kick_drift_scalar(a, begin, end, dt_s, build_limit_sq, filter_limit_sq);
+  return a.filter_limit_sq != nullptr
+             ? kick_drift_scalar<true>(a, begin, end, dt_s, build_limit_sq, filter_limit_sq)
+             : kick_drift_scalar<false>(a, begin, end, dt_s, build_limit_sq, filter_limit_sq);
 }
 
 }  // namespace wetbase::sim

@@ -20,11 +20,14 @@ struct KickDriftArrays {
   // filtered; null when the lists do not match the particles (nothing is tested then).
   const Vec3* position_at_build_m;
   const Vec3* position_at_filter_m;
+  // Each particle's squared limit on its displacement since the filtering; null where every
+  // particle has the same, kick_drift's filter_limit_sq.
+  const double* filter_limit_sq;
 };
 
 struct DisplacementFlags {
   bool moved;         // some particle is more than sqrt(build_limit_sq) from its build position
-  bool moved_active;  // ... more than sqrt(filter_limit_sq) from where it was filtered
+  bool moved_active;  // ... more than its filter limit from where it was filtered
 };
 
 // kMachine: AVX2 where the machine has it; kPortable: the scalar loop (for tests: both give the

@@ -450,10 +450,13 @@ void World::partition_pairs() {
   };
   std::vector<double> pair_cost(pairs);
   for (std::size_t k = 0; k < pairs; ++k) {
-    pair_cost[k] =
-        pair_within(nl, state_.position_m, m.radius_m, k, m.moisture_range_m + m.active_skin_m)
-            ? 1.0
-            : 0.05;
+    pair_cost[k] = pair_within(nl, state_.position_m, m.radius_m, k,
+                               m.moisture_range_m + (p.uniform_active_skin
+                                                         ? m.active_skin_m
+                                                         : p.active_half_skin_m[nl.first[k]] +
+                                                               p.active_half_skin_m[nl.second[k]]))
+                       ? 1.0
+                       : 0.05;
   }
   const auto particle_cost = [&](std::size_t i) { return 1.0 + 0.5 * p.walls_near[i]; };
   for (std::size_t i = 0; i < n; ++i)
@@ -536,6 +539,37 @@ void World::partition_pairs() {
   p.active_incoming.resize(blocks);
   p.position_at_filter_m.resize(n);
   p.filter_pending = true;
+}
+
+namespace {
+// Steps a particle at its present speed may go before its share of the skin calls for another
+// filtering. In the report's drop the top of the falling column moves at about 3 m/s, 3 um a
+// step, and the default share (0.0025 r_min, 8 um for class5) would refilter every other step:
+// the filter then took 15 % of the phase (perf). 20, 50 and 150 ran that phase alike.
+constexpr double kFilterSteps = 50.0;
+}  // namespace
+
+void World::choose_active_skins() {
+  const Model& m = model_;
+  PairPartition& p = partition_;
+  const std::vector<Vec3>& v = state_.velocity_m_per_s;
+  const std::size_t n = v.size();
+  // At least half the active skin (a settled bed's particles all have that, and the pass runs
+  // as with one skin for all), at most half the Verlet skin (every listed pair of the particle
+  // is then visited).
+  const double least = 0.5 * m.active_skin_m, most = 0.5 * m.skin_m;
+  const double reach_per_speed = kFilterSteps * m.time_step_s / 0.9;
+  p.active_half_skin_m.resize(n);
+  p.filter_limit_sq.resize(n);
+  bool uniform = true;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double h = std::min(most, std::max(least, reach_per_speed * std::sqrt(norm_sq(v[i]))));
+    p.active_half_skin_m[i] = h;
+    // 0.9 of the share, as 0.45 of the whole skin for one skin for all (World::step).
+    p.filter_limit_sq[i] = (0.9 * h) * (0.9 * h);
+    uniform = uniform && h == least;
+  }
+  p.uniform_active_skin = uniform;
 }
 
 void World::pack_ghosts(std::size_t block) {
@@ -913,8 +947,12 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   // Block b's pairs within the active skin of their range; a pair left out is out of range, so
   // its history is cleared as the force pass would clear it.
   const auto filter_pairs = [&](std::size_t b) {
+    const bool uniform = part.uniform_active_skin;
     const auto within = [&](std::uint32_t k) {
-      return pair_within(nl, x, m.radius_m, k, range + m.active_skin_m);
+      return pair_within(nl, x, m.radius_m, k,
+                         range + (uniform ? m.active_skin_m
+                                          : part.active_half_skin_m[nl.first[k]] +
+                                                part.active_half_skin_m[nl.second[k]]));
     };
     auto& block_pairs = part.active_pairs[b];
     auto& outgoing = part.active_outgoing[b];
@@ -941,6 +979,8 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   };
   const bool filter = part.filter_pending;
   part.filters += filter ? 1 : 0;
+  if (filter)
+    choose_active_skins();
   const auto phase_one = [&](std::size_t b) {
     const std::uint32_t block_end = part.block_begin[b + 1];
     if (filter)
@@ -1060,23 +1100,27 @@ void World::step() {
   const bool list_matches = nl.position_at_build_m.size() == s.position_m.size();
   const double limit_sq = 0.25 * m.skin_m * m.skin_m;
   // 0.45, not 0.5: two particles each within it of where they were filtered come at most 0.9
-  // active skins closer, which leaves the round-off of the filter's test far behind.
+  // active skins closer, which leaves the round-off of the filter's test far behind (and so
+  // for the per-particle limits, 0.9 of each particle's share).
   const double active_limit_sq = 0.45 * 0.45 * m.active_skin_m * m.active_skin_m;
   const std::vector<Vec3>& at_filter = partition_.position_at_filter_m;
   const bool filter_matches = list_matches && at_filter.size() == s.position_m.size();
+  const bool per_particle = !partition_.uniform_active_skin;
   bool moved = false, moved_active = false;
   // In the force pass's blocks, so that each thread moves the particles whose forces it sums.
   PairPartition& part = partition_;
   const std::size_t blocks = part.busy.size();
-  const KickDriftArrays arrays{m.inv_mass_per_kg.data(),
-                               m.inv_inertia_per_kg_m2.data(),
-                               s.force_N.data(),
-                               s.torque_N_m.data(),
-                               s.velocity_m_per_s.data(),
-                               s.angular_velocity_rad_per_s.data(),
-                               s.position_m.data(),
-                               filter_matches ? nl.position_at_build_m.data() : nullptr,
-                               filter_matches ? at_filter.data() : nullptr};
+  const KickDriftArrays arrays{
+      m.inv_mass_per_kg.data(),
+      m.inv_inertia_per_kg_m2.data(),
+      s.force_N.data(),
+      s.torque_N_m.data(),
+      s.velocity_m_per_s.data(),
+      s.angular_velocity_rad_per_s.data(),
+      s.position_m.data(),
+      filter_matches ? nl.position_at_build_m.data() : nullptr,
+      filter_matches ? at_filter.data() : nullptr,
+      filter_matches && per_particle ? part.filter_limit_sq.data() : nullptr};
   const auto integrate = [&](std::uint32_t begin, std::uint32_t end) {
     return kick_drift(arrays, begin, end, dt, limit_sq, active_limit_sq);
   };

@@ -68,7 +68,8 @@ struct Model {
   double max_radius_m = 0.0;
   double skin_m = 0.0;  // Verlet skin
   // Narrower skin of the pairs each step evaluates: the listed pairs within it of their range
-  // at the last filtering (min(skin, kActiveSkinFractionOfMinRadius r_min)).
+  // at the last filtering (min(skin, kActiveSkinFractionOfMinRadius r_min)). It is the least:
+  // a pair of fast particles gets a wider one (World::choose_active_skins).
   double active_skin_m = 0.0;
   double moisture_range_m = 0.0;  // largest gap with a moisture force (0 when dry)
   // Upper bound on the relative speed the moisture force alone can give two of the smallest
@@ -174,6 +175,8 @@ class World {
   std::size_t ghost_count() const { return partition_.ghost.size(); }
   // How often the threads' split was redone from measured times (rebalance_blocks).
   std::uint64_t thread_rebalance_count() const { return partition_.rebalances; }
+  // Each particle's share of the active skin at the last filtering (choose_active_skins).
+  const std::vector<double>& active_half_skins_m() const { return partition_.active_half_skin_m; }
   // Steps timed in the balancer's current window (list builds do not restart it).
   std::uint64_t balance_window_steps() const { return partition_.steps_timed; }
   // How often the force pass refiltered the active pairs (after every list build, and when a
@@ -214,6 +217,9 @@ class World {
   void partition_pairs();
   // Copies block's ghost particles from the state (after its drift, and at every split).
   void pack_ghosts(std::size_t block);
+  // Each particle's share of the active skin and its displacement limit, from its speed, at a
+  // filtering.
+  void choose_active_skins();
   // Every kRebalanceWindowSteps steps on several threads: when the blocks' busy times differ
   // by more than kRebalanceThreshold, corrects the cost rates by them and splits again.
   void rebalance_blocks();
@@ -252,14 +258,21 @@ class World {
     // The pairs the force pass visits, per block: those whose first particle it owns (its own,
     // both particles in the block, and apart from them its outgoing cross pairs, the second in
     // a later block), and its incoming cross pairs as (pair, slot); those within the active
-    // skin of their range when filtered, in ascending pair order. Refiltered after every list
-    // build and when a particle has moved 0.45 active skins since the last filtering, so no
-    // pair left out can come into range before the next: the forces are those of the whole
-    // list, bit for bit.
+    // skin of their range when filtered, in ascending pair order. A pair's active skin is the
+    // sum of its particles' shares (active_half_skin_m). Refiltered after every list build and
+    // when a particle has moved 0.9 of its share since the last filtering, so no pair left out
+    // can come into range before the next: the forces are those of the whole list, bit for
+    // bit.
     std::vector<std::vector<std::uint32_t>> active_pairs;
     std::vector<std::vector<std::uint32_t>> active_outgoing;
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> active_incoming;
     std::vector<Vec3> position_at_filter_m;
+    // Per particle, at the last filtering: its share of the active skin (a pair is visited when
+    // within the sum of its particles' shares of its range) and the squared displacement after
+    // which the pairs are filtered again.
+    std::vector<double> active_half_skin_m;
+    std::vector<double> filter_limit_sq;
+    bool uniform_active_skin = true;
     bool filter_pending = true;
     std::uint64_t filters = 0;
     // Ghosts: the particles of cross pairs, packed by their own block right after its drift

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -112,6 +113,44 @@ TEST_CASE("the balancer's timing window goes on across list builds", "[determini
   // Setting the rates re-splits on purpose: the times measured so far are of the old rates.
   two.set_thread_cost_rates(std::vector<double>(two.particle_count(), 1.0));
   CHECK(two.balance_window_steps() == 0);
+}
+
+TEST_CASE("per-particle active skins leave out no pair that comes into contact", "[determinism]") {
+  // The force pass visits the listed pairs within the active skin, each particle's share set
+  // by its speed; a run whose active skin is its whole Verlet skin (0.004 r_min, under the
+  // default active skin) visits every listed pair, whose forces are those of all pairs. The
+  // same motion, bit for bit, says the shares left out nothing that came into range (the state
+  // hash cannot be compared: it includes the lists, which the skins make differ). The stirred
+  // spheres move at up to 1 m/s, so the shares differ.
+  for (int threads : {1, 2}) {
+    INFO(threads << " thread(s)");
+    World adaptive(busy_scene(Wetting::kDry, threads));
+    SceneDef every_pair_scene = busy_scene(Wetting::kDry, 1);
+    every_pair_scene.skin_fraction_of_min_radius = 0.004;
+    World every_pair(every_pair_scene);
+    bool shares_differed = false;
+    for (int k = 0; k < 3000; ++k) {
+      adaptive.step();
+      const std::vector<double>& h = adaptive.active_half_skins_m();
+      shares_differed =
+          shares_differed || (!h.empty() && *std::max_element(h.begin(), h.end()) >
+                                                *std::min_element(h.begin(), h.end()));
+    }
+    every_pair.run_steps(3000);
+    CHECK(shares_differed);
+    const auto same_bits = [](const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+      return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
+    };
+    const State &a = adaptive.state(), &b = every_pair.state();
+    CHECK(same_bits(a.position_m, b.position_m));
+    CHECK(same_bits(a.velocity_m_per_s, b.velocity_m_per_s));
+    CHECK(same_bits(a.angular_velocity_rad_per_s, b.angular_velocity_rad_per_s));
+    CHECK(same_bits(a.cylinder_tangential_overlap_m, b.cylinder_tangential_overlap_m));
+    CHECK(std::memcmp(&a.bodies[0].z_m, &b.bodies[0].z_m, sizeof(double)) == 0);
+    CHECK(adaptive.active_pair_count() < adaptive.state().neighbors.size());
+    const std::vector<double>& h = every_pair.active_half_skins_m();
+    CHECK(*std::max_element(h.begin(), h.end()) == *std::min_element(h.begin(), h.end()));
+  }
 }
 
 TEST_CASE("the split's cross pairs and ghosts are those of the listed pairs across blocks",

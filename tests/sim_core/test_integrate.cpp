@@ -23,6 +23,7 @@ bool same_bits(const Vec3& a, const Vec3& b) {
 struct Particles {
   std::vector<double> inv_mass, inv_inertia;
   std::vector<Vec3> force, torque, velocity, spin, position, at_build, at_filter;
+  std::vector<double> filter_limit_sq;  // per particle; empty for one limit for all
 
   KickDriftArrays arrays(bool with_tests) {
     return {inv_mass.data(),
@@ -33,7 +34,8 @@ struct Particles {
             spin.data(),
             position.data(),
             with_tests ? at_build.data() : nullptr,
-            with_tests ? at_filter.data() : nullptr};
+            with_tests ? at_filter.data() : nullptr,
+            with_tests && !filter_limit_sq.empty() ? filter_limit_sq.data() : nullptr};
   }
 };
 
@@ -62,10 +64,11 @@ Particles random_particles(std::size_t n, unsigned seed) {
 struct Reference {
   Particles after;
   double largest_build_sq = 0.0, largest_filter_sq = 0.0;
+  std::vector<double> filter_sq;  // each particle's squared displacement since its filtering
 };
 Reference reference_kick_drift(const Particles& p, std::size_t begin, std::size_t end, double dt) {
   const double half = 0.5 * dt;
-  Reference r{p};
+  Reference r{p, 0.0, 0.0, {}};
   Particles& q = r.after;
   for (std::size_t i = begin; i < end; ++i) {
     q.velocity[i] += (half * q.inv_mass[i]) * q.force[i];
@@ -74,6 +77,8 @@ Reference reference_kick_drift(const Particles& p, std::size_t begin, std::size_
     r.largest_build_sq = std::max(r.largest_build_sq, norm_sq(q.position[i] - q.at_build[i]));
     r.largest_filter_sq = std::max(r.largest_filter_sq, norm_sq(q.position[i] - q.at_filter[i]));
   }
+  for (std::size_t i = 0; i < p.position.size(); ++i)
+    r.filter_sq.push_back(norm_sq(q.position[i] - q.at_filter[i]));
   return r;
 }
 
@@ -126,6 +131,53 @@ TEST_CASE("the kick and drift equal velocity Verlet's per-particle formulas bit 
         CHECK_FALSE(none.moved_active);
         for (std::size_t i = 0; i < n; ++i)
           CHECK(same_bits(untested.position[i], ref.after.position[i]));
+      }
+    }
+  }
+}
+
+TEST_CASE("the kick and drift test each particle against its own filter limit", "[integrate]") {
+  // The active skin's share differs per particle (by its speed, World::choose_active_skins), so
+  // the filter test compares each particle with its own limit: at every particle's own
+  // displacement nothing is flagged, and one ulp below for one particle flags exactly that one,
+  // wherever it lies (vector part or tail), whatever the scalar limit says.
+  const double dt = 1e-6;
+  const std::size_t n = 37;
+  for (const KickDriftPath path : {KickDriftPath::kMachine, KickDriftPath::kPortable}) {
+    for (std::size_t begin : {0u, 3u}) {
+      for (std::size_t end : {begin + 1, begin + 6, n}) {
+        const Particles start = random_particles(n, static_cast<unsigned>(31 * begin + end));
+        const Reference ref = reference_kick_drift(start, begin, end, dt);
+        Particles own = start;
+        own.filter_limit_sq = ref.filter_sq;
+        // A scalar limit of zero would flag every particle: it is not the one used.
+        const DisplacementFlags at_limits =
+            kick_drift(own.arrays(true), begin, end, dt, ref.largest_build_sq, 0.0, path);
+        CHECK_FALSE(at_limits.moved);
+        CHECK_FALSE(at_limits.moved_active);
+        for (std::size_t i = 0; i < n; ++i)
+          CHECK(same_bits(own.position[i], ref.after.position[i]));
+        for (std::size_t past = begin; past < end; ++past) {
+          INFO("path " << static_cast<int>(path) << ", particles [" << begin << ", " << end
+                       << "), particle " << past << " past its limit");
+          Particles one = start;
+          one.filter_limit_sq = ref.filter_sq;
+          one.filter_limit_sq[past] = std::nextafter(ref.filter_sq[past], 0.0);
+          // The largest displacement as the scalar limit: alone it would flag nothing.
+          const DisplacementFlags flags = kick_drift(
+              one.arrays(true), begin, end, dt, ref.largest_build_sq, ref.largest_filter_sq, path);
+          CHECK_FALSE(flags.moved);
+          CHECK(flags.moved_active);
+        }
+        // A particle outside the range past its limit is not looked at.
+        if (end < n) {
+          Particles outside = start;
+          outside.filter_limit_sq = ref.filter_sq;
+          outside.filter_limit_sq[end] = 0.0;
+          CHECK_FALSE(kick_drift(outside.arrays(true), begin, end, dt, ref.largest_build_sq,
+                                 ref.largest_filter_sq, path)
+                          .moved_active);
+        }
       }
     }
   }
