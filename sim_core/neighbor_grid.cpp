@@ -75,7 +75,7 @@ CellGrid make_grid(const std::vector<Vec3>& position_m, double cell_m) {
 }  // namespace
 
 void build_neighbor_list(const std::vector<Vec3>& position_m, const std::vector<double>& radius_m,
-                         double listed_gap_m, NeighborList& list) {
+                         double listed_gap_m, NeighborList& list, int threads) {
   const std::size_t n = position_m.size();
   if (n >= NeighborList::kSecondFlag)
     throw std::length_error("too many particles");
@@ -84,36 +84,62 @@ void build_neighbor_list(const std::vector<Vec3>& position_m, const std::vector<
     max_radius = std::max(max_radius, r);
   const CellGrid grid = make_grid(position_m, 2.0 * max_radius + listed_gap_m);
 
-  // Candidate pairs per particle, j > i, sorted by j so the list is ordered by (i, j).
-  std::vector<std::uint32_t> new_first, new_second;
-  new_first.reserve(list.first.size() + n);
-  new_second.reserve(list.first.size() + n);
-  std::vector<std::uint32_t> partners;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const Vec3& pi = position_m[i];
-    const int cx = grid.clamp_axis(pi.x, grid.origin.x, grid.nx);
-    const int cy = grid.clamp_axis(pi.y, grid.origin.y, grid.ny);
-    const int cz = grid.clamp_axis(pi.z, grid.origin.z, grid.nz);
-    partners.clear();
-    for (int z = std::max(0, cz - 1); z <= std::min(grid.nz - 1, cz + 1); ++z) {
-      for (int y = std::max(0, cy - 1); y <= std::min(grid.ny - 1, cy + 1); ++y) {
-        for (int x = std::max(0, cx - 1); x <= std::min(grid.nx - 1, cx + 1); ++x) {
-          const std::size_t c = static_cast<std::size_t>((z * grid.ny + y) * grid.nx + x);
-          for (std::uint32_t k = grid.cell_start[c]; k < grid.cell_start[c + 1]; ++k) {
-            const std::uint32_t j = grid.particles[k];
-            if (j <= i)
-              continue;
-            const double reach = radius_m[i] + radius_m[j] + listed_gap_m;
-            if (norm_sq(position_m[j] - pi) < reach * reach)
-              partners.push_back(j);
+  // Candidate pairs per particle, j > i, sorted by j so the list is ordered by (i, j). Each
+  // thread searches a range of first particles into lists of its own, joined in range order:
+  // the same list on any number of threads. (In the report's drop the list is rebuilt every
+  // 200 steps or so, and a search on one thread alone kept the other waiting 9 % of the time.)
+  const int chunks = std::max(1, threads);
+  std::vector<std::vector<std::uint32_t>> chunk_first(static_cast<std::size_t>(chunks));
+  std::vector<std::vector<std::uint32_t>> chunk_second(static_cast<std::size_t>(chunks));
+  const std::size_t expected = (list.first.size() + n) / static_cast<std::size_t>(chunks);
+#pragma omp parallel for num_threads(chunks) schedule(static, 1)
+  for (int chunk = 0; chunk < chunks; ++chunk) {
+    const auto c = static_cast<std::size_t>(chunk);
+    const auto begin = static_cast<std::uint32_t>(n * c / static_cast<std::size_t>(chunks));
+    const auto end = static_cast<std::uint32_t>(n * (c + 1) / static_cast<std::size_t>(chunks));
+    std::vector<std::uint32_t>& firsts = chunk_first[c];
+    std::vector<std::uint32_t>& seconds = chunk_second[c];
+    firsts.reserve(expected);
+    seconds.reserve(expected);
+    std::vector<std::uint32_t> partners;
+    for (std::uint32_t i = begin; i < end; ++i) {
+      const Vec3& pi = position_m[i];
+      const int cx = grid.clamp_axis(pi.x, grid.origin.x, grid.nx);
+      const int cy = grid.clamp_axis(pi.y, grid.origin.y, grid.ny);
+      const int cz = grid.clamp_axis(pi.z, grid.origin.z, grid.nz);
+      partners.clear();
+      for (int z = std::max(0, cz - 1); z <= std::min(grid.nz - 1, cz + 1); ++z) {
+        for (int y = std::max(0, cy - 1); y <= std::min(grid.ny - 1, cy + 1); ++y) {
+          for (int x = std::max(0, cx - 1); x <= std::min(grid.nx - 1, cx + 1); ++x) {
+            const std::size_t cell = static_cast<std::size_t>((z * grid.ny + y) * grid.nx + x);
+            for (std::uint32_t k = grid.cell_start[cell]; k < grid.cell_start[cell + 1]; ++k) {
+              const std::uint32_t j = grid.particles[k];
+              if (j <= i)
+                continue;
+              const double reach = radius_m[i] + radius_m[j] + listed_gap_m;
+              if (norm_sq(position_m[j] - pi) < reach * reach)
+                partners.push_back(j);
+            }
           }
         }
       }
+      std::sort(partners.begin(), partners.end());
+      for (std::uint32_t j : partners) {
+        firsts.push_back(i);
+        seconds.push_back(j);
+      }
     }
-    std::sort(partners.begin(), partners.end());
-    for (std::uint32_t j : partners) {
-      new_first.push_back(i);
-      new_second.push_back(j);
+  }
+  std::vector<std::uint32_t> new_first, new_second;
+  {
+    std::size_t total = 0;
+    for (const auto& f : chunk_first)
+      total += f.size();
+    new_first.reserve(total);
+    new_second.reserve(total);
+    for (std::size_t c = 0; c < chunk_first.size(); ++c) {
+      new_first.insert(new_first.end(), chunk_first[c].begin(), chunk_first[c].end());
+      new_second.insert(new_second.end(), chunk_second[c].begin(), chunk_second[c].end());
     }
   }
 

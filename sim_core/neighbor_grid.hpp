@@ -42,8 +42,9 @@ struct NeighborList {
 };
 
 // Rebuilds `list` for the given particles, listing pairs whose surface gap is below
-// `listed_gap_m`, and carries the tangential history of every pair that stays listed.
+// `listed_gap_m`, and carries the tangential history of every pair that stays listed. The
+// search runs on `threads` threads; the list is the same on any number.
 void build_neighbor_list(const std::vector<Vec3>& position_m, const std::vector<double>& radius_m,
-                         double listed_gap_m, NeighborList& list);
+                         double listed_gap_m, NeighborList& list, int threads = 1);
 
 }  // namespace wetbase::sim

@@ -337,7 +337,7 @@ void World::adopt_moisture(const MoistureLaw& law) {
 
 void World::rebuild_neighbors() {
   build_neighbor_list(state_.position_m, model_.radius_m, model_.moisture_range_m + model_.skin_m,
-                      state_.neighbors);
+                      state_.neighbors, model_.scene.threads);
   prepare_pair_pass();
   rebuild_pending_ = false;
 }

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "sim_core/liquid_bridge.hpp"
 #include "sim_core/moisture.hpp"
@@ -150,6 +151,60 @@ TEST_CASE("per-particle active skins leave out no pair that comes into contact",
     CHECK(adaptive.active_pair_count() < adaptive.state().neighbors.size());
     const std::vector<double>& h = every_pair.active_half_skins_m();
     CHECK(*std::max_element(h.begin(), h.end()) == *std::min_element(h.begin(), h.end()));
+  }
+}
+
+TEST_CASE("the neighbour list holds every pair within reach, built on any number of threads",
+          "[determinism]") {
+  // Against the O(n^2) listing of all pairs i < j within reach, in (i, j) order, built on 1 to
+  // 7 threads (7 leaves ranges of a few particles, 40 more threads than particles leave empty
+  // ranges); a second build carries each surviving pair's history.
+  const SceneDef scene = busy_scene(Wetting::kDry, 1);
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  for (const ParticleDef& p : scene.particles) {
+    x.push_back(p.position_m);
+    r.push_back(p.radius_m);
+  }
+  const double gap = 0.4 * *std::min_element(r.begin(), r.end());  // the default skin
+  std::vector<std::uint32_t> first, second;
+  for (std::uint32_t i = 0; i < x.size(); ++i) {
+    for (std::uint32_t j = i + 1; j < x.size(); ++j) {
+      const double reach = r[i] + r[j] + gap;
+      if (norm_sq(x[j] - x[i]) < reach * reach) {
+        first.push_back(i);
+        second.push_back(j);
+      }
+    }
+  }
+  INFO(first.size() << " pairs of " << x.size() << " particles");
+  REQUIRE(first.size() > 100);  // enough pairs to test something
+  for (int threads : {1, 2, 3, 7, 440}) {
+    INFO(threads << " thread(s)");
+    NeighborList list;
+    build_neighbor_list(x, r, gap, list, threads);
+    CHECK(list.first == first);
+    CHECK(list.second == second);
+    for (std::size_t k = 0; k < list.size(); ++k)
+      list.tangential_overlap_m[k] = Vec3{1e-6 * static_cast<double>(k), 0.0, 0.0};
+    const NeighborList before = list;
+    std::vector<Vec3> moved = x;
+    moved[0].x += 0.5 * gap;  // some of particle 0's pairs may leave, the others stay
+    build_neighbor_list(moved, r, gap, list, threads);
+    std::map<std::pair<std::uint32_t, std::uint32_t>, double> history_before;
+    for (std::size_t q = 0; q < before.size(); ++q)
+      history_before[{before.first[q], before.second[q]}] = before.tangential_overlap_m[q].x;
+    std::size_t carried = 0;
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const auto it = history_before.find({list.first[k], list.second[k]});
+      if (it == history_before.end()) {
+        CHECK(list.tangential_overlap_m[k].x == 0.0);
+      } else {
+        CHECK(list.tangential_overlap_m[k].x == it->second);
+        ++carried;
+      }
+    }
+    CHECK(carried > 0);
   }
 }
 
