@@ -292,7 +292,6 @@ World::World(const SceneDef& scene) {
   s.floor_tangential_overlap_m.assign(n, Vec3{});
   s.cylinder_tangential_overlap_m.assign(n, Vec3{});
   s.body_tangential_overlap_m.assign(scene.bodies.size(), std::vector<Vec3>(n));
-  s.body_force_scratch_N.assign(scene.bodies.size(), std::vector<double>(n, 0.0));
   for (const BodyDef& b : scene.bodies) {
     BodyState bs;
     bs.z_m = b.reference_z_m;
@@ -837,6 +836,9 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     std::size_t body_of[ContactBatch::kCapacity];
     constexpr std::size_t kContainer = ~std::size_t{0};
     std::size_t lanes = 0;
+    std::vector<std::vector<double>>& body_terms = body_force_terms_N_[block];
+    for (std::vector<double>& terms : body_terms)
+      terms.clear();
     const auto flush = [&] {
       hertz_mindlin_batch(batch, lanes, mu_wall, dt, rotate_history);
       for (std::size_t l = 0; l < lanes; ++l) {
@@ -847,7 +849,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
             Vec3{batch.torque_first_x[l], batch.torque_first_y[l], batch.torque_first_z[l]};
         *history_of[l] = {batch.history_x[l], batch.history_y[l], batch.history_z[l]};
         if (body_of[l] != kContainer)
-          s.body_force_scratch_N[body_of[l]][i] = on_surface.z;
+          body_terms[body_of[l]].push_back(on_surface.z);
       }
       lanes = 0;
     };
@@ -858,7 +860,6 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
                                   Vec3& history, std::size_t body) {
       if (sc.overlap_m <= 0.0) {
         history = Vec3{};
-        s.body_force_scratch_N[body][i] = 0.0;
         return;
       }
       batch.pair[lanes] = i;
@@ -944,6 +945,10 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     batches_.resize(blocks);
   if (gap_batches_.size() < blocks)
     gap_batches_.resize(blocks);
+  if (body_force_terms_N_.size() < blocks)
+    body_force_terms_N_.resize(blocks);
+  for (std::size_t b = 0; b < blocks; ++b)
+    body_force_terms_N_[b].resize(body_count);
   // Block b's pairs within the active skin of their range; a pair left out is out of range, so
   // its history is cleared as the force pass would clear it.
   const auto filter_pairs = [&](std::size_t b) {
@@ -1074,8 +1079,10 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   // Body forces: fixed-order sums, so independent of the thread count.
   for (std::size_t b = 0; b < body_count; ++b) {
     double total = 0.0;
-    for (double f : s.body_force_scratch_N[b])
-      total += f;
+    for (std::size_t block = 0; block < blocks; ++block) {
+      for (double f : body_force_terms_N_[block][b])
+        total += f;
+    }
     s.bodies[b].contact_force_z_N = total;
     s.bodies[b].load_N = body_load_N(m.scene.bodies[b], s.time_s);
   }

@@ -111,10 +111,6 @@ struct State {
   double time_s = 0.0;
   std::uint64_t step = 0;
   std::mt19937_64 rng;
-
-  // Scratch (not part of the state proper): per-particle z force on each body, summed in a
-  // fixed order after the parallel particle pass.
-  std::vector<std::vector<double>> body_force_scratch_N;
 };
 
 // Diagnostics of the latest health check.
@@ -309,6 +305,11 @@ class World {
   PairPartition partition_;
   std::vector<ContactBatch> batches_;      // kernel scratch, one per thread
   std::vector<ContactBatch> gap_batches_;  // the moist pass's gap lanes, one per thread
+  // Per block and body: the z forces of the block's lanes with that body, in lane order (by
+  // particle), summed after the parallel pass in block order. That is every particle's force
+  // in ascending order, bit for bit (from +0, a zero added changes no sum), without the zeros
+  // of the particles apart from the body (a serial add per particle per body each step).
+  std::vector<std::vector<std::vector<double>>> body_force_terms_N_;
   Health health_;
   bool rebuild_pending_ = false;
 };
