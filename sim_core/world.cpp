@@ -450,10 +450,7 @@ void World::partition_pairs() {
   std::vector<double> pair_cost(pairs);
   for (std::size_t k = 0; k < pairs; ++k) {
     pair_cost[k] = pair_within(nl, state_.position_m, m.radius_m, k,
-                               m.moisture_range_m + (p.uniform_active_skin
-                                                         ? m.active_skin_m
-                                                         : p.active_half_skin_m[nl.first[k]] +
-                                                               p.active_half_skin_m[nl.second[k]]))
+                               m.moisture_range_m + p.pair_active_skin_m(nl, k, m.active_skin_m))
                        ? 1.0
                        : 0.05;
   }
@@ -546,6 +543,15 @@ namespace {
 // step, and the default share (0.0025 r_min, 8 um for class5) would refilter every other step:
 // the filter then took 15 % of the phase (perf). 20, 50 and 150 ran that phase alike.
 constexpr double kFilterSteps = 50.0;
+
+// The squared displacement after which a particle with this share of the active skin calls for
+// another filtering: 0.9 of the share, so that two particles each within it of where they were
+// filtered come at most 0.9 of their pair's skin closer, which leaves the round-off of the
+// filter's test far behind.
+double filter_limit_sq(double half_skin_m) {
+  const double limit_m = 0.9 * half_skin_m;
+  return limit_m * limit_m;
+}
 }  // namespace
 
 void World::choose_active_skins() {
@@ -562,10 +568,9 @@ void World::choose_active_skins() {
   p.filter_limit_sq.resize(n);
   bool uniform = true;
   for (std::size_t i = 0; i < n; ++i) {
-    const double h = std::min(most, std::max(least, reach_per_speed * std::sqrt(norm_sq(v[i]))));
+    const double h = std::min(most, std::max(least, reach_per_speed * norm(v[i])));
     p.active_half_skin_m[i] = h;
-    // 0.9 of the share, as 0.45 of the whole skin for one skin for all (World::step).
-    p.filter_limit_sq[i] = (0.9 * h) * (0.9 * h);
+    p.filter_limit_sq[i] = filter_limit_sq(h);
     uniform = uniform && h == least;
   }
   p.uniform_active_skin = uniform;
@@ -952,12 +957,9 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   // Block b's pairs within the active skin of their range; a pair left out is out of range, so
   // its history is cleared as the force pass would clear it.
   const auto filter_pairs = [&](std::size_t b) {
-    const bool uniform = part.uniform_active_skin;
     const auto within = [&](std::uint32_t k) {
       return pair_within(nl, x, m.radius_m, k,
-                         range + (uniform ? m.active_skin_m
-                                          : part.active_half_skin_m[nl.first[k]] +
-                                                part.active_half_skin_m[nl.second[k]]));
+                         range + part.pair_active_skin_m(nl, k, m.active_skin_m));
     };
     auto& block_pairs = part.active_pairs[b];
     auto& outgoing = part.active_outgoing[b];
@@ -1106,10 +1108,8 @@ void World::step() {
   const NeighborList& nl = s.neighbors;
   const bool list_matches = nl.position_at_build_m.size() == s.position_m.size();
   const double limit_sq = 0.25 * m.skin_m * m.skin_m;
-  // 0.45, not 0.5: two particles each within it of where they were filtered come at most 0.9
-  // active skins closer, which leaves the round-off of the filter's test far behind (and so
-  // for the per-particle limits, 0.9 of each particle's share).
-  const double active_limit_sq = 0.45 * 0.45 * m.active_skin_m * m.active_skin_m;
+  // With one skin for all, every particle's share is half the active skin.
+  const double active_limit_sq = filter_limit_sq(0.5 * m.active_skin_m);
   const std::vector<Vec3>& at_filter = partition_.position_at_filter_m;
   const bool filter_matches = list_matches && at_filter.size() == s.position_m.size();
   const bool per_particle = !partition_.uniform_active_skin;

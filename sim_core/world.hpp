@@ -269,6 +269,13 @@ class World {
     std::vector<double> active_half_skin_m;
     std::vector<double> filter_limit_sq;
     bool uniform_active_skin = true;
+    // The active skin of listed pair k: the sum of its particles' shares (`uniform_skin_m`, the
+    // model's active skin, when every particle has the least share).
+    double pair_active_skin_m(const NeighborList& nl, std::size_t k, double uniform_skin_m) const {
+      return uniform_active_skin
+                 ? uniform_skin_m
+                 : active_half_skin_m[nl.first[k]] + active_half_skin_m[nl.second[k]];
+    }
     bool filter_pending = true;
     std::uint64_t filters = 0;
     // Ghosts: the particles of cross pairs, packed by their own block right after its drift
