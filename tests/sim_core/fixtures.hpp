@@ -3,9 +3,11 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <system_error>
+#include <type_traits>
 #include <vector>
 
 #include "sim_core/scene.hpp"
@@ -50,6 +52,20 @@ inline ParticleDef sphere(Vec3 position, double radius, Vec3 velocity = {}) {
   p.radius_m = radius;
   p.velocity_m_per_s = velocity;
   return p;
+}
+
+// Equality bit for bit (the sign of zero included), of a value or of a whole vector: the
+// engine's paths and thread counts promise the same bits, not merely close values.
+template <class T>
+bool same_bits(const T& a, const T& b) {
+  static_assert(std::is_trivially_copyable_v<T>, "compared as bytes");
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  static_assert(std::is_trivially_copyable_v<T>, "compared as bytes");
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
 inline bool near_rel(double got, double want, double rel) {

@@ -4,7 +4,6 @@
 // and the state hashes and golden numbers of the engine rest on that.
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <cstring>
 #include <iterator>
 #include <random>
 #include <vector>
@@ -17,10 +16,6 @@
 using namespace wetbase::test;
 
 namespace {
-
-bool same_bits(double a, double b) {
-  return std::memcmp(&a, &b, sizeof a) == 0;
-}
 
 struct PairInput {
   Vec3 xi, xj, vi, vj, wi, wj, history;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -139,15 +138,12 @@ TEST_CASE("per-particle active skins leave out no pair that comes into contact",
     }
     every_pair.run_steps(3000);
     CHECK(shares_differed);
-    const auto same_bits = [](const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-      return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
-    };
     const State &a = adaptive.state(), &b = every_pair.state();
     CHECK(same_bits(a.position_m, b.position_m));
     CHECK(same_bits(a.velocity_m_per_s, b.velocity_m_per_s));
     CHECK(same_bits(a.angular_velocity_rad_per_s, b.angular_velocity_rad_per_s));
     CHECK(same_bits(a.cylinder_tangential_overlap_m, b.cylinder_tangential_overlap_m));
-    CHECK(std::memcmp(&a.bodies[0].z_m, &b.bodies[0].z_m, sizeof(double)) == 0);
+    CHECK(same_bits(a.bodies[0].z_m, b.bodies[0].z_m));
     CHECK(adaptive.active_pair_count() < adaptive.state().neighbors.size());
     const std::vector<double>& h = every_pair.active_half_skins_m();
     CHECK(*std::max_element(h.begin(), h.end()) == *std::min_element(h.begin(), h.end()));

@@ -6,19 +6,15 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <cstring>
 #include <random>
 #include <vector>
 
 #include "sim_core/integrate.hpp"
+#include "tests/sim_core/fixtures.hpp"
 
-using namespace wetbase::sim;
+using namespace wetbase::test;
 
 namespace {
-
-bool same_bits(const Vec3& a, const Vec3& b) {
-  return std::memcmp(&a, &b, sizeof a) == 0;
-}
 
 struct Particles {
   std::vector<double> inv_mass, inv_inertia;
