@@ -2,8 +2,10 @@
 // pair pass: the Vec3 pair geometry and hertz_mindlin_contact (still the kernel of wall and body
 // contacts). Equality is bitwise: the batch performs the same IEEE operations in the same order,
 // and the state hashes and golden numbers of the engine rest on that.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
 #include <iterator>
 #include <random>
 #include <vector>
@@ -269,6 +271,150 @@ TEST_CASE("dry lanes apart or with coincident centres carry nothing", "[contact]
   CHECK(batch.normal_x[0] == 0.0);
   CHECK(batch.normal_y[0] == 0.0);
   CHECK(batch.normal_z[0] == 0.0);
+}
+
+// Single precision (SingleLawLanes, SceneDef::contact_precision kSingle): the geometry in
+// double, rounded once, then the law in float. Every output must lie within 1e-5 of the sum of
+// the magnitudes of the terms that make it up (the Hertz force, the normal damper, the
+// tangential spring and damper): the form of a rounding-error bound, with 1e-5 = 170 float
+// roundings (2^-24 each) for the ~30 operations on a lane's path. A lane within 1e-4 of the
+// Coulomb limit may stick in one precision and slip in the other; its force is continuous there
+// but its history is not, so such lanes' histories are not compared (they are counted; they
+// must be few). Lanes apart carry nothing, and every Coulomb path gives the same bits.
+TEST_CASE("single-precision lanes agree with the double kernel to float rounding",
+          "[contact][batch]") {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const auto vec = [&](double scale) {
+    return Vec3{scale * unit(rng), scale * unit(rng), scale * unit(rng)};
+  };
+  const double dt = 1e-6, mu = 0.4, ri = 0.006, rj = 0.004, tol = 1e-5;
+  const PairCoefficients c = pair_coefficients(kGranite, ri, sphere_mass_kg(kGranite, ri), kGranite,
+                                               rj, sphere_mass_kg(kGranite, rj), 0.07);
+  const auto magnitude = [](double x, double y, double z) {
+    return std::sqrt(x * x + y * y + z * z);
+  };
+  double worst_force = 0.0, worst_torque = 0.0, worst_history = 0.0;
+  int touching = 0, gaps = 0, slipping = 0, near_limit = 0;
+  for (int round = 0; round < 40; ++round) {
+    const bool rotate = round % 4 != 3;
+    const std::size_t lanes = round % 2 ? ContactBatch::kCapacity : 1 + round % 37;
+    ContactBatch batch;
+    std::vector<PairInput> inputs;
+    for (std::size_t l = 0; l < lanes; ++l) {
+      PairInput p{};
+      p.ri = ri;
+      p.rj = rj;
+      p.xi = vec(0.05);
+      const Vec3 dir = vec(1.0);
+      p.xj = p.xi + ((ri + rj + 1e-4 * (5.0 * unit(rng) - 3.0)) / norm(dir)) * dir;
+      p.vi = vec(0.5);
+      p.vj = vec(0.5);
+      p.wi = vec(50.0);
+      p.wj = vec(50.0);
+      const int kind = static_cast<int>(l % 3);
+      p.history = kind == 0 ? Vec3{} : vec(kind == 1 ? 1e-7 : 1e-4);
+      inputs.push_back(p);
+      set_lane(batch, l, p, c);
+    }
+    ContactBatch dbl = batch;
+    contact_geometry_batch(dbl, lanes);
+    for (std::size_t l = 0; l < lanes; ++l)
+      dbl.moisture_force_N[l] = 0.0;
+    // Which lanes stick at mu (1 - 1e-4) and at mu (1 + 1e-4): where the two differ the lane
+    // is near the limit. A lane sticks where its history is the sticking update's, the one a
+    // friction too large to reach gives.
+    const auto history_at = [&](double friction) {
+      ContactBatch b = dbl;
+      hertz_mindlin_batch(b, lanes, friction, dt, rotate);
+      return b;
+    };
+    const ContactBatch stuck = history_at(1e9), lower = history_at(mu * (1 - 1e-4)),
+                       upper = history_at(mu * (1 + 1e-4));
+    const auto sticks = [&](const ContactBatch& b, std::size_t l) {
+      return same_bits(b.history_x[l], stuck.history_x[l]) &&
+             same_bits(b.history_y[l], stuck.history_y[l]) &&
+             same_bits(b.history_z[l], stuck.history_z[l]);
+    };
+    hertz_mindlin_batch(dbl, lanes, mu, dt, rotate);
+
+    SingleLawLanes prepared;
+    contact_geometry_batch(batch, lanes, prepared);
+    SingleLawLanes by_path[3];
+    const CoulombPath paths[] = {CoulombPath::kStickingFirst, CoulombPath::kExact,
+                                 CoulombPath::kAdaptive};
+    for (int k = 0; k < 3; ++k) {
+      by_path[k] = prepared;
+      hertz_mindlin_batch(by_path[k], lanes, mu, dt, rotate, paths[k]);
+    }
+    const SingleLawLanes& single = by_path[2];
+    for (std::size_t l = 0; l < lanes; ++l) {
+      INFO("round " << round << " lane " << l << " overlap " << dbl.overlap_m[l]);
+      for (int k = 0; k < 2; ++k) {
+#define WETBASE_SAME_OUTPUT(name) CHECK(same_bits(by_path[k].name[l], single.name[l]));
+        WETBASE_LAW_OUTPUT_FIELDS(WETBASE_SAME_OUTPUT)
+#undef WETBASE_SAME_OUTPUT
+      }
+      // The overlap is rounded once from the double geometry's.
+      CHECK(same_bits(single.overlap_m[l], static_cast<float>(dbl.overlap_m[l])));
+      const double delta = dbl.overlap_m[l];
+      if (!(delta > 0.0)) {
+        ++gaps;
+        for (const float* field :
+             {single.force_x, single.force_y, single.force_z, single.torque_first_x,
+              single.torque_second_x, single.history_x, single.history_y, single.history_z})
+          CHECK(field[l] == 0.0f);
+        continue;
+      }
+      ++touching;
+      const double root = std::sqrt(delta), quarter = std::sqrt(root);
+      const double speed = magnitude(dbl.velocity_x[l], dbl.velocity_y[l], dbl.velocity_z[l]);
+      const double stored = norm(inputs[l].history);
+      const double normal_elastic = c.normal_stiffness * delta * root;
+      const double spring = c.tangential_stiffness * root;
+      const double force_scale = normal_elastic + c.normal_damping * quarter * speed +
+                                 spring * (stored + dt * speed) +
+                                 c.tangential_damping * quarter * speed;
+      const double force_error =
+          magnitude(single.force_x[l] - dbl.force_x[l], single.force_y[l] - dbl.force_y[l],
+                    single.force_z[l] - dbl.force_z[l]) /
+          force_scale;
+      // The levers are at most the radii.
+      const double torque_error = (magnitude(single.torque_first_x[l] - dbl.torque_first_x[l],
+                                             single.torque_first_y[l] - dbl.torque_first_y[l],
+                                             single.torque_first_z[l] - dbl.torque_first_z[l]) +
+                                   magnitude(single.torque_second_x[l] - dbl.torque_second_x[l],
+                                             single.torque_second_y[l] - dbl.torque_second_y[l],
+                                             single.torque_second_z[l] - dbl.torque_second_z[l])) /
+                                  (ri * force_scale);
+      CHECK(force_error <= tol);
+      CHECK(torque_error <= tol);
+      worst_force = std::max(worst_force, force_error);
+      worst_torque = std::max(worst_torque, torque_error);
+      if (!sticks(dbl, l))
+        ++slipping;
+      if (sticks(lower, l) != sticks(upper, l)) {
+        ++near_limit;
+        continue;
+      }
+      // A slipping lane's history is reset to the cap, mu F_n / spring (F_n at most
+      // force_scale).
+      const double history_error =
+          magnitude(single.history_x[l] - dbl.history_x[l], single.history_y[l] - dbl.history_y[l],
+                    single.history_z[l] - dbl.history_z[l]) /
+          (stored + dt * speed + mu * force_scale / spring);
+      CHECK(history_error <= tol);
+      worst_history = std::max(worst_history, history_error);
+    }
+  }
+  std::printf(
+      "single against double precision: worst force %.2e, torque %.2e, history %.2e of "
+      "their scales; %d touching lanes (%d slipping, %d near the limit), %d apart\n",
+      worst_force, worst_torque, worst_history, touching, slipping, near_limit, gaps);
+  CHECK(touching > 200);
+  CHECK(gaps > 200);
+  CHECK(slipping > 50);
+  CHECK(near_limit * 50 < touching);
 }
 
 TEST_CASE("wall lanes hold the scalar wall contact's geometry bit for bit", "[contact][batch]") {
