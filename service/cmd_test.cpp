@@ -178,8 +178,6 @@ json test_result_json(const sim::TestResult& r, const sim::ProcedureDef& def,
   out["grading_number"] = number_or_null(r.gradation.grading_number);
   out["particles"] = r.particles;
   out["dt_s"] = r.dt_s;
-  out["contact_precision"] =
-      def.laws.contact_precision == sim::ContactPrecision::kSingle ? "single" : "double";
   out["simulated_s"] = r.simulated_s;
   out["wall_s"] = r.wall_s;
   out["phases"] = phases_json(r.phases);

@@ -584,15 +584,7 @@ struct LaneLaw {
   Real normal_force, max_tangential, spring, damper;
   Real tvx, tvy, tvz;  // tangential relative velocity
   Real ox, oy, oz;     // stored overlap, rotated
-  Real cx, cy, cz;     // the rotation's change of it (single-precision lanes only)
 };
-
-// Single-precision lanes return the history's change, which the pair pass adds to the double
-// history, instead of the new history: a sticking contact's history grows by dt v_t per step,
-// which can be smaller than half a float ulp of the history (for v_t below about 1e-7 of |h| /
-// dt), and a float history would lose such a creep entirely, step after step.
-template <class Lanes>
-constexpr bool kReturnsHistoryChange = std::is_same_v<Lanes, SingleLawLanes>;
 
 template <class Lanes, class Real = RealOf<Lanes>>
 [[gnu::always_inline]] inline LaneLaw<Real> lane_law(const Lanes& b, std::size_t l, Real friction,
@@ -629,25 +621,6 @@ template <class Lanes, class Real = RealOf<Lanes>>
   // inner guard only keeps the unused lanes' quotient finite.)
   const Real scale = rescale ? std::sqrt(stored_sq / (rescale ? rotated_sq : Real(1))) : Real(1);
   const bool rotate = rotate_history && stored_sq > Real(0);
-  Real cx = Real(0), cy = Real(0), cz = Real(0);
-  if constexpr (kReturnsHistoryChange<Lanes>) {
-    // q scale - h from the small terms alone, so that its error is a float rounding of the
-    // change, not of h: with d = q - h = -(h.n) n - p x s and f = |h| / |q| = 1 / sqrt(1 + x),
-    // x = (2 h.d + |d|^2) / |h|^2, the change is d f + h (f - 1), f - 1 = -x / (r (1 + r)),
-    // r = sqrt(1 + x).
-    const Real dx = -along_n * nx - (py * sz - pz * sy);
-    const Real dy = -along_n * ny - (pz * sx - px * sz);
-    const Real dz = -along_n * nz - (px * sy - py * sx);
-    const Real grow = Real(2) * (hx * dx + hy * dy + hz * dz) + (dx * dx + dy * dy + dz * dz);
-    const Real one_plus_x = Real(1) + grow / (rotate ? stored_sq : Real(1));
-    const bool shrink = rescale && one_plus_x > Real(0);
-    const Real r = std::sqrt(shrink ? one_plus_x : Real(1));
-    const Real f_minus_1 = shrink ? (Real(1) - one_plus_x) / (r * (Real(1) + r)) : Real(0);
-    const Real f = Real(1) + f_minus_1;
-    cx = rotate ? dx * f + hx * f_minus_1 : Real(0);
-    cy = rotate ? dy * f + hy * f_minus_1 : Real(0);
-    cz = rotate ? dz * f + hz * f_minus_1 : Real(0);
-  }
   return {touching,
           normal_force,
           normal_force > Real(0) ? friction * normal_force : Real(0),
@@ -658,10 +631,7 @@ template <class Lanes, class Real = RealOf<Lanes>>
           tvz,
           rotate ? qx * scale : hx,
           rotate ? qy * scale : hy,
-          rotate ? qz * scale : hz,
-          cx,
-          cy,
-          cz};
+          rotate ? qz * scale : hz};
 }
 
 // Force on j and the torques about each centre: F = F_n n + F_t, T_i = l_i x (-F_t),
@@ -690,16 +660,9 @@ template <class Lanes, class Real = RealOf<Lanes>>
   b.torque_second_x[l] = touching ? jy * fz - jz * fy : Real(0);
   b.torque_second_y[l] = touching ? jz * fx - jx * fz : Real(0);
   b.torque_second_z[l] = touching ? jx * fy - jy * fx : Real(0);
-  if constexpr (kReturnsHistoryChange<Lanes>) {
-    // (ox, oy, oz) is the change; the pair pass clears the history of a lane out of contact.
-    b.history_change_x[l] = touching ? ox : Real(0);
-    b.history_change_y[l] = touching ? oy : Real(0);
-    b.history_change_z[l] = touching ? oz : Real(0);
-  } else {
-    b.history_x[l] = touching ? ox : Real(0);
-    b.history_y[l] = touching ? oy : Real(0);
-    b.history_z[l] = touching ? oz : Real(0);
-  }
+  b.history_x[l] = touching ? ox : Real(0);
+  b.history_y[l] = touching ? oy : Real(0);
+  b.history_z[l] = touching ? oz : Real(0);
 }
 
 // A touching lane whose trial force and sticking force both lie below this fraction of the
@@ -750,14 +713,7 @@ template <class Lanes, class Real = RealOf<Lanes>>
     // A slipping lane's trial force is past the limit, so its (reset) force_sq need not be the
     // sticking one for the flag to be sticking_lanes'.
     near_limit[l] = near_coulomb_limit(law, trial_sq, force_sq) ? Real(1) : Real(0);
-    if constexpr (kReturnsHistoryChange<Lanes>) {
-      const Real hx = b.history_x[l], hy = b.history_y[l], hz = b.history_z[l];
-      store_lane(b, l, law, slipping ? ox - hx : law.cx + dt_s * law.tvx,
-                 slipping ? oy - hy : law.cy + dt_s * law.tvy,
-                 slipping ? oz - hz : law.cz + dt_s * law.tvz, fx, fy, fz);
-    } else {
-      store_lane(b, l, law, ox, oy, oz, fx, fy, fz);
-    }
+    store_lane(b, l, law, ox, oy, oz, fx, fy, fz);
   }
 }
 
@@ -785,13 +741,7 @@ template <class Lanes, class Real = RealOf<Lanes>>
     const Real force_sq = fx * fx + fy * fy + fz * fz;
     const bool exact = near_coulomb_limit(law, trial_sq, force_sq);
     near_limit[l] = exact ? Real(1) : Real(0);
-    if constexpr (kReturnsHistoryChange<Lanes>) {
-      store_lane(b, l, law, exact ? Real(0) : law.cx + dt_s * law.tvx,
-                 exact ? Real(0) : law.cy + dt_s * law.tvy,
-                 exact ? Real(0) : law.cz + dt_s * law.tvz, fx, fy, fz);
-    } else {
-      store_lane(b, l, law, exact ? hx : ox, exact ? hy : oy, exact ? hz : oz, fx, fy, fz);
-    }
+    store_lane(b, l, law, exact ? hx : ox, exact ? hy : oy, exact ? hz : oz, fx, fy, fz);
   }
 }
 
@@ -840,11 +790,7 @@ void unpack_law_lanes(Lanes& b, const Lanes& packed, const unsigned* lanes, std:
   for (std::size_t k = 0; k < count; ++k) {
     const unsigned l = lanes[k];
 #define WETBASE_UNPACK(name) b.name[l] = packed.name[k];
-    if constexpr (kReturnsHistoryChange<Lanes>) {
-      WETBASE_SINGLE_LAW_OUTPUT_FIELDS(WETBASE_UNPACK)
-    } else {
-      WETBASE_LAW_OUTPUT_FIELDS(WETBASE_UNPACK)
-    }
+    WETBASE_LAW_OUTPUT_FIELDS(WETBASE_UNPACK)
 #undef WETBASE_UNPACK
   }
 }

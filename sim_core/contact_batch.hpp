@@ -114,34 +114,24 @@ struct alignas(64) ContactBatch {
 
 // The fields of the contact law's lanes, inputs (what hertz_mindlin_batch reads) and outputs
 // (what it writes; the history is both), named once for ContactBatch and SingleLawLanes.
-#define WETBASE_LAW_INPUT_FIELDS(X)                                                           \
-  X(normal_x)                                                                                 \
-  X(normal_y)                                                                                 \
-  X(normal_z) X(overlap_m) X(velocity_x) X(velocity_y) X(velocity_z) X(normal_spin_rad_per_s) \
-      X(normal_stiffness) X(tangential_stiffness) X(normal_damping) X(tangential_damping)     \
-          X(moisture_force_N) X(history_x) X(history_y) X(history_z) X(lever_first_m)         \
-              X(lever_second_m)
-#define WETBASE_LAW_OUTPUT_FIELDS(X)                                                  \
-  X(force_x)                                                                          \
-  X(force_y)                                                                          \
-  X(force_z) X(torque_first_x) X(torque_first_y) X(torque_first_z) X(torque_second_x) \
+#define WETBASE_LAW_INPUT_FIELDS(X)                                                          \
+  X(normal_x)                                                                                \
+  X(normal_y) X(normal_z) X(overlap_m) X(velocity_x) X(velocity_y) X(velocity_z)             \
+      X(normal_spin_rad_per_s) X(normal_stiffness) X(tangential_stiffness) X(normal_damping) \
+          X(tangential_damping) X(moisture_force_N) X(history_x) X(history_y) X(history_z)   \
+              X(lever_first_m) X(lever_second_m)
+#define WETBASE_LAW_OUTPUT_FIELDS(X)                                                             \
+  X(force_x)                                                                                     \
+  X(force_y) X(force_z) X(torque_first_x) X(torque_first_y) X(torque_first_z) X(torque_second_x) \
       X(torque_second_y) X(torque_second_z) X(history_x) X(history_y) X(history_z)
-// SingleLawLanes return the history's change instead of the history.
-// clang-format off
-#define WETBASE_SINGLE_LAW_OUTPUT_FIELDS(X)                                            \
-  X(force_x) X(force_y) X(force_z) X(torque_first_x) X(torque_first_y)                 \
-  X(torque_first_z) X(torque_second_x) X(torque_second_y) X(torque_second_z)           \
-  X(history_change_x) X(history_change_y) X(history_change_z)
-// clang-format on
 
 // The contact law's lanes in single precision (SceneDef::contact_precision kSingle): eight
 // lanes to an AVX2 register where ContactBatch has four. contact_geometry_batch fills them from
 // a ContactBatch's gathered lanes, in double precision up to the overlap and the relative
 // velocity (the overlap is a difference of two near-equal lengths, which single precision would
 // resolve only to a few parts in 1e4), and rounds the results once; hertz_mindlin_batch then
-// evaluates the law on them in single precision, and returns the history's change rather than
-// the history, which stays double. Each lane's result is within a few float roundings of the
-// double law's (tests/sim_core/test_contact_batch.cpp); the state then follows
+// evaluates the law on them in single precision. Each lane's result is within a few float
+// roundings of the double law's (tests/sim_core/test_contact_batch.cpp); the state then follows
 // another trajectory, as any perturbation of round-off size makes a granular bed do
 // (docs/accuracy.md, "Single-precision contact law").
 struct alignas(64) SingleLawLanes {
@@ -151,9 +141,6 @@ struct alignas(64) SingleLawLanes {
   float force_x[kCapacity], force_y[kCapacity], force_z[kCapacity];
   float torque_first_x[kCapacity], torque_first_y[kCapacity], torque_first_z[kCapacity];
   float torque_second_x[kCapacity], torque_second_y[kCapacity], torque_second_z[kCapacity];
-  // The history's change, new minus stored, which the pair pass adds to the double history
-  // (0 for a lane out of contact, whose history the pair pass clears).
-  float history_change_x[kCapacity], history_change_y[kCapacity], history_change_z[kCapacity];
 #undef WETBASE_FLOAT_LANES
 };
 

@@ -596,10 +596,10 @@ void validate_procedure(const ProcedureDef& def) {
           "at least 2 (0: particles, 1: steel of the container and instruments)",
           static_cast<double>(def.laws.materials.size()));
   if (def.laws.contact_precision == ContactPrecision::kSingle &&
-      (!std::holds_alternative<NoMoisture>(def.laws.moisture) || def.liquid_bridge)) {
+      (def.moisture_model != "none" || !std::holds_alternative<NoMoisture>(def.laws.moisture))) {
     throw std::invalid_argument(
-        "contact_precision must be \"double\" in a moist test: \"single\" is "
-        "implemented for dry tests only (moisture model \"none\"), got \"" +
+        "contact_precision: \"single\" is implemented for dry tests only "
+        "(moisture model \"none\"), got the moisture model \"" +
         def.moisture_model + "\"");
   }
   require(def.history_interval_s > 0, "history_interval_s", "> 0", def.history_interval_s);

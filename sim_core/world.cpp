@@ -733,13 +733,8 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
           contact_geometry_batch(batch, contact_lanes, single);
           hertz_mindlin_batch(single, contact_lanes, mu, dt, rotate_history);
           for (std::size_t r = 0; r < contact_lanes; ++r) {
-            // The history stays double: the stored one plus the change (cleared apart).
-            history[batch.history_slot[r]] =
-                single.overlap_m[r] > 0.0f
-                    ? Vec3{batch.history_x[r] + static_cast<double>(single.history_change_x[r]),
-                           batch.history_y[r] + static_cast<double>(single.history_change_y[r]),
-                           batch.history_z[r] + static_cast<double>(single.history_change_z[r])}
-                    : Vec3{};
+            history[batch.history_slot[r]] = {single.history_x[r], single.history_y[r],
+                                              single.history_z[r]};
             emit(batch.first[r], batch.second[r],
                  Vec3{single.force_x[r], single.force_y[r], single.force_z[r]},
                  Vec3{single.torque_first_x[r], single.torque_first_y[r], single.torque_first_z[r]},

@@ -400,8 +400,8 @@ TEST_CASE("Procedure definitions are validated with the field and range", "[proc
   CHECK(specimen_cache_name(d) != double_specimen);
   d.moisture_model = "suction";
   d.laws.moisture = SuctionMoisture{1e3};
-  CHECK_THROWS_WITH(validate_procedure(d), Catch::StartsWith("contact_precision must be") &&
-                                               Catch::Contains("\"suction\""));
+  CHECK_THROWS_WITH(validate_procedure(d),
+                    Catch::StartsWith("contact_precision: ") && Catch::Contains("\"suction\""));
   CHECK_THROWS_WITH(procedure_preset(TestKind::kLwd, "fast"),
                     Catch::Contains("quick, standard, report"));
   // The standard preset is quick at the report's cylinders, plate, loads and lid.
