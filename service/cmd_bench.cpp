@@ -75,7 +75,7 @@ int bench_command(const std::vector<std::string>& raw) {
   Args args(raw);
   std::string scene_name = "dense-bed", steps_text = "2000", threads_text = "1";
   std::string cache_dir = sim::default_cache_dir(), particles_text, settle_cap_text, moisture_text;
-  std::string export_path, precision_text = "double";
+  std::string export_path;
   double settle_cap_s = sim::kDenseBedFallCapS;
   bool json_out = false;
   std::uint64_t steps = 0;
@@ -91,11 +91,6 @@ int bench_command(const std::vector<std::string>& raw) {
     args.value("--settle-cap", settle_cap_text);
     args.value("--moisture", moisture_text);
     args.value("--export-bed", export_path);
-    args.value("--contact-precision", precision_text);
-    if (precision_text != "double" && precision_text != "single") {
-      throw std::invalid_argument("--contact-precision must be double or single (got '" +
-                                  precision_text + "')");
-    }
     if (!settle_cap_text.empty())
       settle_cap_s = parse_number("--settle-cap", settle_cap_text, 1e-4, 10);
     if (!args.positional().empty())
@@ -120,9 +115,7 @@ int bench_command(const std::vector<std::string>& raw) {
                  "[--threads T] [--json] [--cache-dir DIR] [--particles N] [--settle-cap S]\n"
                  "       [--moisture JSON]  (a scene-format moisture object, applied to the "
                  "settled bed)\n"
-                 "       [--export-bed FILE]  (the settled bed as CSV, for another code)\n"
-                 "       [--contact-precision double|single]  (the pair law's arithmetic in the "
-                 "timed steps; single: dry only)\n",
+                 "       [--export-bed FILE]  (the settled bed as CSV, for another code)\n",
                  e.what());
     return 2;
   }
@@ -184,9 +177,6 @@ int bench_command(const std::vector<std::string>& raw) {
       }
       world.refresh_forces();
     }
-    // The bed settles in double precision (one cache for both); the timed steps use this.
-    world.set_contact_precision(precision_text == "single" ? sim::ContactPrecision::kSingle
-                                                           : sim::ContactPrecision::kDouble);
     // Warm-up: caches, page faults and the first rebuilds do not count.
     world.run_steps(std::min<std::uint64_t>(200, steps / 10 + 1));
     const std::uint64_t builds_before = world.state().neighbors.build_count;
@@ -208,7 +198,6 @@ int bench_command(const std::vector<std::string>& raw) {
     out["particles"] = world.particle_count();
     out["steps"] = steps;
     out["threads"] = threads;
-    out["contact_precision"] = precision_text;
     out["time_step_s"] = world.time_step_s();
     out["wall_s"] = wall;
     out["particle_steps_per_s"] = n * static_cast<double>(steps) / wall;

@@ -411,18 +411,6 @@ MoistureInput read_laws_and_numerics(ObjectReader& r, sim::SceneDef& s,
     s.tangential_history =
         history == "summed" ? sim::TangentialHistory::kSummed : sim::TangentialHistory::kRotated;
   }
-  {
-    const bool single = s.contact_precision == sim::ContactPrecision::kSingle;
-    const std::string precision = r.text("contact_precision", single ? "single" : "double");
-    if (precision != "double" && precision != "single") {
-      throw InputError(r.field("contact_precision"),
-                       "must be \"double\" or \"single\" (the pair law from the overlap on, dry "
-                       "scenes only), got \"" +
-                           precision + "\"");
-    }
-    s.contact_precision =
-        precision == "single" ? sim::ContactPrecision::kSingle : sim::ContactPrecision::kDouble;
-  }
   s.time_step_s =
       r.number("time_step_s", s.time_step_s, 0.0, 1e-2, "in [0, 0.01] s (0 = automatic)");
   s.time_step_safety = r.positive("time_step_safety", s.time_step_safety, 4.0, "in (0, 4]");
@@ -933,8 +921,6 @@ json procedure_to_json(const sim::ProcedureDef& def_in) {
   doc["damping_alpha"] = s.damping_alpha;
   doc["tangential_history"] =
       s.tangential_history == sim::TangentialHistory::kSummed ? "summed" : "rotated";
-  doc["contact_precision"] =
-      s.contact_precision == sim::ContactPrecision::kSingle ? "single" : "double";
   doc["time_step_s"] = s.time_step_s;
   doc["time_step_safety"] = s.time_step_safety;
   doc["design_impact_speed_m_per_s"] = s.design_impact_speed_m_per_s;

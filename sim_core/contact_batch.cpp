@@ -5,8 +5,6 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
-#include <type_traits>
-#include <utility>
 
 #if defined(__x86_64__)
 #include <immintrin.h>
@@ -472,13 +470,8 @@ struct LaneNormal {
 }
 }  // namespace
 
-namespace {
-// The law's lanes of out (b itself, or a SingleLawLanes) from b's gathered lanes, computed in
-// double precision and stored as out's type.
-template <class Lanes>
-[[gnu::always_inline]] inline void geometry_lanes(const ContactBatch& b, std::size_t count,
-                                                  Lanes& out) {
-  using Real = std::remove_cvref_t<decltype(out.overlap_m[0])>;
+WETBASE_KERNEL_CLONES
+void contact_geometry_batch(ContactBatch& b, std::size_t count) {
   for (std::size_t l = 0; l < count; ++l) {
     const LaneNormal n = lane_normal(b, l);
     const double nx = n.x, ny = n.y, nz = n.z, overlap = n.overlap_m;
@@ -495,39 +488,17 @@ template <class Lanes>
     const double cx = b.velocity_first_x[l] + (wiy * iz - wiz * iy);
     const double cy = b.velocity_first_y[l] + (wiz * ix - wix * iz);
     const double cz = b.velocity_first_z[l] + (wix * iy - wiy * ix);
-    out.normal_x[l] = static_cast<Real>(nx);
-    out.normal_y[l] = static_cast<Real>(ny);
-    out.normal_z[l] = static_cast<Real>(nz);
-    out.overlap_m[l] = static_cast<Real>(overlap);
-    out.lever_first_m[l] = static_cast<Real>(lever_first);
-    out.lever_second_m[l] = static_cast<Real>(lever_second);
-    out.velocity_x[l] = static_cast<Real>(ax - cx);
-    out.velocity_y[l] = static_cast<Real>(ay - cy);
-    out.velocity_z[l] = static_cast<Real>(az - cz);
-    out.normal_spin_rad_per_s[l] =
-        static_cast<Real>(0.5 * ((wix + wjx) * nx + (wiy + wjy) * ny + (wiz + wjz) * nz));
-    if constexpr (!std::is_same_v<Lanes, ContactBatch>) {
-      out.normal_stiffness[l] = static_cast<Real>(b.normal_stiffness[l]);
-      out.tangential_stiffness[l] = static_cast<Real>(b.tangential_stiffness[l]);
-      out.normal_damping[l] = static_cast<Real>(b.normal_damping[l]);
-      out.tangential_damping[l] = static_cast<Real>(b.tangential_damping[l]);
-      out.history_x[l] = static_cast<Real>(b.history_x[l]);
-      out.history_y[l] = static_cast<Real>(b.history_y[l]);
-      out.history_z[l] = static_cast<Real>(b.history_z[l]);
-      out.moisture_force_N[l] = Real(0);
-    }
+    b.normal_x[l] = nx;
+    b.normal_y[l] = ny;
+    b.normal_z[l] = nz;
+    b.overlap_m[l] = overlap;
+    b.lever_first_m[l] = lever_first;
+    b.lever_second_m[l] = lever_second;
+    b.velocity_x[l] = ax - cx;
+    b.velocity_y[l] = ay - cy;
+    b.velocity_z[l] = az - cz;
+    b.normal_spin_rad_per_s[l] = 0.5 * ((wix + wjx) * nx + (wiy + wjy) * ny + (wiz + wjz) * nz);
   }
-}
-}  // namespace
-
-WETBASE_KERNEL_CLONES
-void contact_geometry_batch(ContactBatch& b, std::size_t count) {
-  geometry_lanes(b, count, b);
-}
-
-WETBASE_KERNEL_CLONES
-void contact_geometry_batch(const ContactBatch& b, std::size_t count, SingleLawLanes& law) {
-  geometry_lanes(b, count, law);
 }
 
 WETBASE_KERNEL_CLONES
@@ -569,61 +540,53 @@ void cylinder_lanes_batch(ContactBatch& b, std::size_t begin, std::size_t end,
 }
 
 namespace {
-// The law's arithmetic type of a kind of lanes: double for ContactBatch, float for
-// SingleLawLanes. Every constant below is written Real(c), so that the double instantiation
-// performs exactly the operations it did before the law was a template.
-template <class Lanes>
-using RealOf = std::remove_cvref_t<decltype(std::declval<Lanes&>().overlap_m[0])>;
-
 // What every lane computes before the Coulomb test: the normal force, the tangential velocity,
 // the stored overlap rotated into the contact plane, the spring and damper of the tangential
 // law and its cap.
-template <class Real>
 struct LaneLaw {
   bool touching;
-  Real normal_force, max_tangential, spring, damper;
-  Real tvx, tvy, tvz;  // tangential relative velocity
-  Real ox, oy, oz;     // stored overlap, rotated
+  double normal_force, max_tangential, spring, damper;
+  double tvx, tvy, tvz;  // tangential relative velocity
+  double ox, oy, oz;     // stored overlap, rotated
 };
 
-template <class Lanes, class Real = RealOf<Lanes>>
-[[gnu::always_inline]] inline LaneLaw<Real> lane_law(const Lanes& b, std::size_t l, Real friction,
-                                                     Real dt_s, bool rotate_history) {
-  const Real nx = b.normal_x[l], ny = b.normal_y[l], nz = b.normal_z[l];
-  const Real delta = b.overlap_m[l];
-  const bool touching = delta > Real(0);
-  const Real vx = b.velocity_x[l], vy = b.velocity_y[l], vz = b.velocity_z[l];
+[[gnu::always_inline]] inline LaneLaw lane_law(const ContactBatch& b, std::size_t l,
+                                               double friction, double dt_s, bool rotate_history) {
+  const double nx = b.normal_x[l], ny = b.normal_y[l], nz = b.normal_z[l];
+  const double delta = b.overlap_m[l];
+  const bool touching = delta > 0.0;
+  const double vx = b.velocity_x[l], vy = b.velocity_y[l], vz = b.velocity_z[l];
 
-  const Real sqrt_overlap = std::sqrt(touching ? delta : Real(0));
-  const Real quarter_overlap = std::sqrt(sqrt_overlap);
-  const Real normal_speed = vx * nx + vy * ny + vz * nz;
-  const Real normal_force = b.normal_stiffness[l] * delta * sqrt_overlap -
-                            b.normal_damping[l] * quarter_overlap * normal_speed -
-                            b.moisture_force_N[l];
+  const double sqrt_overlap = std::sqrt(touching ? delta : 0.0);
+  const double quarter_overlap = std::sqrt(sqrt_overlap);
+  const double normal_speed = vx * nx + vy * ny + vz * nz;
+  const double normal_force = b.normal_stiffness[l] * delta * sqrt_overlap -
+                              b.normal_damping[l] * quarter_overlap * normal_speed -
+                              b.moisture_force_N[l];
 
-  const Real tvx = vx - normal_speed * nx;
-  const Real tvy = vy - normal_speed * ny;
-  const Real tvz = vz - normal_speed * nz;
+  const double tvx = vx - normal_speed * nx;
+  const double tvy = vy - normal_speed * ny;
+  const double tvz = vz - normal_speed * nz;
 
   // Rotate the stored overlap into the new contact plane and twist it about n.
-  const Real hx = b.history_x[l], hy = b.history_y[l], hz = b.history_z[l];
-  const Real stored_sq = hx * hx + hy * hy + hz * hz;
-  const Real along_n = hx * nx + hy * ny + hz * nz;
-  const Real px = hx - along_n * nx, py = hy - along_n * ny, pz = hz - along_n * nz;
-  const Real twist = b.normal_spin_rad_per_s[l] * dt_s;
-  const Real sx = twist * nx, sy = twist * ny, sz = twist * nz;
-  const Real qx = px - (py * sz - pz * sy);
-  const Real qy = py - (pz * sx - px * sz);
-  const Real qz = pz - (px * sy - py * sx);
-  const Real rotated_sq = qx * qx + qy * qy + qz * qz;
-  const bool rescale = rotated_sq > Real(0);
+  const double hx = b.history_x[l], hy = b.history_y[l], hz = b.history_z[l];
+  const double stored_sq = hx * hx + hy * hy + hz * hz;
+  const double along_n = hx * nx + hy * ny + hz * nz;
+  const double px = hx - along_n * nx, py = hy - along_n * ny, pz = hz - along_n * nz;
+  const double twist = b.normal_spin_rad_per_s[l] * dt_s;
+  const double sx = twist * nx, sy = twist * ny, sz = twist * nz;
+  const double qx = px - (py * sz - pz * sy);
+  const double qy = py - (pz * sx - px * sz);
+  const double qz = pz - (px * sy - py * sx);
+  const double rotated_sq = qx * qx + qy * qy + qz * qz;
+  const bool rescale = rotated_sq > 0.0;
   // One select of the factor instead of one per component: q * 1.0 is q, bit for bit. (The
   // inner guard only keeps the unused lanes' quotient finite.)
-  const Real scale = rescale ? std::sqrt(stored_sq / (rescale ? rotated_sq : Real(1))) : Real(1);
-  const bool rotate = rotate_history && stored_sq > Real(0);
+  const double scale = rescale ? std::sqrt(stored_sq / (rescale ? rotated_sq : 1.0)) : 1.0;
+  const bool rotate = rotate_history && stored_sq > 0.0;
   return {touching,
           normal_force,
-          normal_force > Real(0) ? friction * normal_force : Real(0),
+          normal_force > 0.0 ? friction * normal_force : 0.0,
           b.tangential_stiffness[l] * sqrt_overlap,
           b.tangential_damping[l] * quarter_overlap,
           tvx,
@@ -637,134 +600,108 @@ template <class Lanes, class Real = RealOf<Lanes>>
 // Force on j and the torques about each centre: F = F_n n + F_t, T_i = l_i x (-F_t),
 // T_j = l_j x F_t. A gap (or exact touching) carries the moisture force alone. (ox, oy, oz) is
 // the updated history, (fx, fy, fz) the tangential force.
-template <class Lanes, class Real = RealOf<Lanes>>
-[[gnu::always_inline]] inline void store_lane(Lanes& b, std::size_t l, const LaneLaw<Real>& law,
-                                              Real ox, Real oy, Real oz, Real fx, Real fy,
-                                              Real fz) {
+[[gnu::always_inline]] inline void store_lane(ContactBatch& b, std::size_t l, const LaneLaw& law,
+                                              double ox, double oy, double oz, double fx, double fy,
+                                              double fz) {
   const bool touching = law.touching;
-  const Real nx = b.normal_x[l], ny = b.normal_y[l], nz = b.normal_z[l];
-  const Real moisture_x = -b.moisture_force_N[l] * nx;
-  const Real moisture_y = -b.moisture_force_N[l] * ny;
-  const Real moisture_z = -b.moisture_force_N[l] * nz;
-  const Real ix = b.lever_first_m[l] * nx, iy = b.lever_first_m[l] * ny,
-             iz = b.lever_first_m[l] * nz;
-  const Real jx = b.lever_second_m[l] * nx, jy = b.lever_second_m[l] * ny,
-             jz = b.lever_second_m[l] * nz;
+  const double nx = b.normal_x[l], ny = b.normal_y[l], nz = b.normal_z[l];
+  const double moisture_x = -b.moisture_force_N[l] * nx;
+  const double moisture_y = -b.moisture_force_N[l] * ny;
+  const double moisture_z = -b.moisture_force_N[l] * nz;
+  const double ix = b.lever_first_m[l] * nx, iy = b.lever_first_m[l] * ny,
+               iz = b.lever_first_m[l] * nz;
+  const double jx = b.lever_second_m[l] * nx, jy = b.lever_second_m[l] * ny,
+               jz = b.lever_second_m[l] * nz;
   b.force_x[l] = touching ? law.normal_force * nx + fx : moisture_x;
   b.force_y[l] = touching ? law.normal_force * ny + fy : moisture_y;
   b.force_z[l] = touching ? law.normal_force * nz + fz : moisture_z;
   // l_i x (-F_t) as (F_t x l_i): (-a) - (-b) and b - a round alike, zeros included.
-  b.torque_first_x[l] = touching ? iz * fy - iy * fz : Real(0);
-  b.torque_first_y[l] = touching ? ix * fz - iz * fx : Real(0);
-  b.torque_first_z[l] = touching ? iy * fx - ix * fy : Real(0);
-  b.torque_second_x[l] = touching ? jy * fz - jz * fy : Real(0);
-  b.torque_second_y[l] = touching ? jz * fx - jx * fz : Real(0);
-  b.torque_second_z[l] = touching ? jx * fy - jy * fx : Real(0);
-  b.history_x[l] = touching ? ox : Real(0);
-  b.history_y[l] = touching ? oy : Real(0);
-  b.history_z[l] = touching ? oz : Real(0);
+  b.torque_first_x[l] = touching ? iz * fy - iy * fz : 0.0;
+  b.torque_first_y[l] = touching ? ix * fz - iz * fx : 0.0;
+  b.torque_first_z[l] = touching ? iy * fx - ix * fy : 0.0;
+  b.torque_second_x[l] = touching ? jy * fz - jz * fy : 0.0;
+  b.torque_second_y[l] = touching ? jz * fx - jx * fz : 0.0;
+  b.torque_second_z[l] = touching ? jx * fy - jy * fx : 0.0;
+  b.history_x[l] = touching ? ox : 0.0;
+  b.history_y[l] = touching ? oy : 0.0;
+  b.history_z[l] = touching ? oz : 0.0;
 }
 
 // A touching lane whose trial force and sticking force both lie below this fraction of the
 // squared Coulomb limit surely sticks and is not capped in hertz_mindlin_exact: there
 // sqrt(trial_sq) <= sqrt(0.98 (1 + 3 eps)) mu F_n < mu F_n, so the slip and the cap select the
-// sticking values, which are what the fast pass computes. The margin is some 1e14 ulps wide
-// in double precision (3e5 in single); lanes inside it (and NaN, which fails every comparison)
-// are evaluated again exactly.
+// sticking values, which are what the fast pass computes. The margin is some 1e14 ulps wide;
+// lanes inside it (and NaN, which fails every comparison) are evaluated again exactly.
 constexpr double kSurelySticksSq = 0.98;
 
-template <class Real>
-[[gnu::always_inline]] inline bool near_coulomb_limit(const LaneLaw<Real>& law, Real trial_sq,
-                                                      Real sticking_force_sq) {
-  const Real limit_sq = Real(kSurelySticksSq) * (law.max_tangential * law.max_tangential);
+[[gnu::always_inline]] inline bool near_coulomb_limit(const LaneLaw& law, double trial_sq,
+                                                      double sticking_force_sq) {
+  const double limit_sq = kSurelySticksSq * (law.max_tangential * law.max_tangential);
   return law.touching && !(trial_sq < limit_sq && sticking_force_sq < limit_sq);
 }
 
 // The whole law, the Coulomb slip and cap included (what hertz_mindlin_contact computes); also
-// notes in near_limit[l] which lanes sticking_lanes would have handed on.
-template <class Lanes, class Real = RealOf<Lanes>>
-[[gnu::always_inline]] inline void exact_lanes(Lanes& b, std::size_t count, Real friction,
-                                               Real dt_s, bool rotate_history, Real* near_limit) {
+// notes in near_limit[l] which lanes hertz_mindlin_sticking would have handed on.
+WETBASE_KERNEL_CLONES
+void hertz_mindlin_exact(ContactBatch& b, std::size_t count, double friction, double dt_s,
+                         bool rotate_history, double* near_limit) {
   for (std::size_t l = 0; l < count; ++l) {
-    const LaneLaw<Real> law = lane_law(b, l, friction, dt_s, rotate_history);
-    const Real spring = law.spring, damper = law.damper, max_tangential = law.max_tangential;
-    const Real trial_x = -spring * law.ox - damper * law.tvx;
-    const Real trial_y = -spring * law.oy - damper * law.tvy;
-    const Real trial_z = -spring * law.oz - damper * law.tvz;
-    const Real trial_sq = trial_x * trial_x + trial_y * trial_y + trial_z * trial_z;
-    const Real trial_norm = std::sqrt(trial_sq);
+    const LaneLaw law = lane_law(b, l, friction, dt_s, rotate_history);
+    const double spring = law.spring, damper = law.damper, max_tangential = law.max_tangential;
+    const double trial_x = -spring * law.ox - damper * law.tvx;
+    const double trial_y = -spring * law.oy - damper * law.tvy;
+    const double trial_z = -spring * law.oz - damper * law.tvz;
+    const double trial_sq = trial_x * trial_x + trial_y * trial_y + trial_z * trial_z;
+    const double trial_norm = std::sqrt(trial_sq);
     const bool slipping = trial_norm > max_tangential;
     // Slip: the spring alone sits at the cap (the guard only keeps unused lanes finite).
-    const Real reset = -max_tangential / (spring * (trial_norm > Real(0) ? trial_norm : Real(1)));
-    const bool reset_zero = !(trial_norm > Real(0));
-    const Real ox = slipping ? (reset_zero ? Real(0) : reset * trial_x) : law.ox + dt_s * law.tvx;
-    const Real oy = slipping ? (reset_zero ? Real(0) : reset * trial_y) : law.oy + dt_s * law.tvy;
-    const Real oz = slipping ? (reset_zero ? Real(0) : reset * trial_z) : law.oz + dt_s * law.tvz;
+    const double reset = -max_tangential / (spring * (trial_norm > 0.0 ? trial_norm : 1.0));
+    const bool reset_zero = !(trial_norm > 0.0);
+    const double ox = slipping ? (reset_zero ? 0.0 : reset * trial_x) : law.ox + dt_s * law.tvx;
+    const double oy = slipping ? (reset_zero ? 0.0 : reset * trial_y) : law.oy + dt_s * law.tvy;
+    const double oz = slipping ? (reset_zero ? 0.0 : reset * trial_z) : law.oz + dt_s * law.tvz;
 
-    Real fx = -spring * ox - damper * law.tvx;
-    Real fy = -spring * oy - damper * law.tvy;
-    Real fz = -spring * oz - damper * law.tvz;
-    const Real force_sq = fx * fx + fy * fy + fz * fz;
+    double fx = -spring * ox - damper * law.tvx;
+    double fy = -spring * oy - damper * law.tvy;
+    double fz = -spring * oz - damper * law.tvz;
+    const double force_sq = fx * fx + fy * fy + fz * fz;
     const bool capped = force_sq > max_tangential * max_tangential;
-    const Real cap = max_tangential / std::sqrt(capped ? force_sq : Real(1));
+    const double cap = max_tangential / std::sqrt(capped ? force_sq : 1.0);
     fx = capped ? fx * cap : fx;
     fy = capped ? fy * cap : fy;
     fz = capped ? fz * cap : fz;
     // A slipping lane's trial force is past the limit, so its (reset) force_sq need not be the
-    // sticking one for the flag to be sticking_lanes'.
-    near_limit[l] = near_coulomb_limit(law, trial_sq, force_sq) ? Real(1) : Real(0);
+    // sticking one for the flag to be hertz_mindlin_sticking's.
+    near_limit[l] = near_coulomb_limit(law, trial_sq, force_sq) ? 1.0 : 0.0;
     store_lane(b, l, law, ox, oy, oz, fx, fy, fz);
   }
 }
 
 // The law for lanes that stick, without the slip reset's division and the cap's square root
-// and division; returns in near_limit[l] whether the lane needs exact_lanes instead, and leaves
-// such a lane's history as it was read.
-template <class Lanes, class Real = RealOf<Lanes>>
-[[gnu::always_inline]] inline void sticking_lanes(Lanes& b, std::size_t count, Real friction,
-                                                  Real dt_s, bool rotate_history,
-                                                  Real* near_limit) {
-  for (std::size_t l = 0; l < count; ++l) {
-    const Real hx = b.history_x[l], hy = b.history_y[l], hz = b.history_z[l];
-    const LaneLaw<Real> law = lane_law(b, l, friction, dt_s, rotate_history);
-    const Real spring = law.spring, damper = law.damper;
-    const Real trial_x = -spring * law.ox - damper * law.tvx;
-    const Real trial_y = -spring * law.oy - damper * law.tvy;
-    const Real trial_z = -spring * law.oz - damper * law.tvz;
-    const Real trial_sq = trial_x * trial_x + trial_y * trial_y + trial_z * trial_z;
-    const Real ox = law.ox + dt_s * law.tvx;
-    const Real oy = law.oy + dt_s * law.tvy;
-    const Real oz = law.oz + dt_s * law.tvz;
-    const Real fx = -spring * ox - damper * law.tvx;
-    const Real fy = -spring * oy - damper * law.tvy;
-    const Real fz = -spring * oz - damper * law.tvz;
-    const Real force_sq = fx * fx + fy * fy + fz * fz;
-    const bool exact = near_coulomb_limit(law, trial_sq, force_sq);
-    near_limit[l] = exact ? Real(1) : Real(0);
-    store_lane(b, l, law, exact ? hx : ox, exact ? hy : oy, exact ? hz : oz, fx, fy, fz);
-  }
-}
-
-// Each kind of lanes' two passes, compiled for every instruction set.
-WETBASE_KERNEL_CLONES
-void hertz_mindlin_exact(ContactBatch& b, std::size_t count, double friction, double dt_s,
-                         bool rotate_history, double* near_limit) {
-  exact_lanes(b, count, friction, dt_s, rotate_history, near_limit);
-}
+// and division; returns in near_limit[l] whether the lane needs hertz_mindlin_exact instead,
+// and leaves such a lane's history as it was read.
 WETBASE_KERNEL_CLONES
 void hertz_mindlin_sticking(ContactBatch& b, std::size_t count, double friction, double dt_s,
                             bool rotate_history, double* near_limit) {
-  sticking_lanes(b, count, friction, dt_s, rotate_history, near_limit);
-}
-WETBASE_KERNEL_CLONES
-void hertz_mindlin_exact(SingleLawLanes& b, std::size_t count, float friction, float dt_s,
-                         bool rotate_history, float* near_limit) {
-  exact_lanes(b, count, friction, dt_s, rotate_history, near_limit);
-}
-WETBASE_KERNEL_CLONES
-void hertz_mindlin_sticking(SingleLawLanes& b, std::size_t count, float friction, float dt_s,
-                            bool rotate_history, float* near_limit) {
-  sticking_lanes(b, count, friction, dt_s, rotate_history, near_limit);
+  for (std::size_t l = 0; l < count; ++l) {
+    const double hx = b.history_x[l], hy = b.history_y[l], hz = b.history_z[l];
+    const LaneLaw law = lane_law(b, l, friction, dt_s, rotate_history);
+    const double spring = law.spring, damper = law.damper;
+    const double trial_x = -spring * law.ox - damper * law.tvx;
+    const double trial_y = -spring * law.oy - damper * law.tvy;
+    const double trial_z = -spring * law.oz - damper * law.tvz;
+    const double trial_sq = trial_x * trial_x + trial_y * trial_y + trial_z * trial_z;
+    const double ox = law.ox + dt_s * law.tvx;
+    const double oy = law.oy + dt_s * law.tvy;
+    const double oz = law.oz + dt_s * law.tvz;
+    const double fx = -spring * ox - damper * law.tvx;
+    const double fy = -spring * oy - damper * law.tvy;
+    const double fz = -spring * oz - damper * law.tvz;
+    const double force_sq = fx * fx + fy * fy + fz * fz;
+    const bool exact = near_coulomb_limit(law, trial_sq, force_sq);
+    near_limit[l] = exact ? 1.0 : 0.0;
+    store_lane(b, l, law, exact ? hx : ox, exact ? hy : oy, exact ? hz : oz, fx, fy, fz);
+  }
 }
 
 // Above this share of near-limit lanes (2 in 5) a batch costs less evaluated exactly at once.
@@ -772,34 +709,49 @@ void hertz_mindlin_sticking(SingleLawLanes& b, std::size_t count, float friction
   return 5 * near > 2 * count;
 }
 
-// Lane by lane, every field of a lane (what the exact law reads, then what it writes) in a loop
-// of fixed length: a batch has about two such lanes, and a loop over them per field ended in a
-// branch the predictor could not know.
-template <class Lanes>
-void pack_law_lanes(Lanes& packed, const Lanes& b, const unsigned* lanes, std::size_t count) {
+// What hertz_mindlin_exact reads and what it writes, for moving lanes between batches.
+using LaneArray = double (ContactBatch::*)[ContactBatch::kCapacity];
+constexpr LaneArray kLawInputs[] = {
+    &ContactBatch::normal_x,         &ContactBatch::normal_y,
+    &ContactBatch::normal_z,         &ContactBatch::overlap_m,
+    &ContactBatch::velocity_x,       &ContactBatch::velocity_y,
+    &ContactBatch::velocity_z,       &ContactBatch::normal_spin_rad_per_s,
+    &ContactBatch::normal_stiffness, &ContactBatch::tangential_stiffness,
+    &ContactBatch::normal_damping,   &ContactBatch::tangential_damping,
+    &ContactBatch::moisture_force_N, &ContactBatch::history_x,
+    &ContactBatch::history_y,        &ContactBatch::history_z,
+    &ContactBatch::lever_first_m,    &ContactBatch::lever_second_m};
+constexpr LaneArray kLawOutputs[] = {
+    &ContactBatch::force_x,         &ContactBatch::force_y,         &ContactBatch::force_z,
+    &ContactBatch::torque_first_x,  &ContactBatch::torque_first_y,  &ContactBatch::torque_first_z,
+    &ContactBatch::torque_second_x, &ContactBatch::torque_second_y, &ContactBatch::torque_second_z,
+    &ContactBatch::history_x,       &ContactBatch::history_y,       &ContactBatch::history_z};
+
+// Lane by lane, every field of a lane in a loop of fixed length: a batch has about two such
+// lanes, and a loop over them per field ended in a branch the predictor could not know.
+void pack_law_lanes(ContactBatch& packed, const ContactBatch& b, const unsigned* lanes,
+                    std::size_t count) {
   for (std::size_t k = 0; k < count; ++k) {
     const unsigned l = lanes[k];
-#define WETBASE_PACK(name) packed.name[k] = b.name[l];
-    WETBASE_LAW_INPUT_FIELDS(WETBASE_PACK)
-#undef WETBASE_PACK
+    for (const LaneArray field : kLawInputs)
+      (packed.*field)[k] = (b.*field)[l];
   }
 }
 
-template <class Lanes>
-void unpack_law_lanes(Lanes& b, const Lanes& packed, const unsigned* lanes, std::size_t count) {
+void unpack_law_lanes(ContactBatch& b, const ContactBatch& packed, const unsigned* lanes,
+                      std::size_t count) {
   for (std::size_t k = 0; k < count; ++k) {
     const unsigned l = lanes[k];
-#define WETBASE_UNPACK(name) b.name[l] = packed.name[k];
-    WETBASE_LAW_OUTPUT_FIELDS(WETBASE_UNPACK)
-#undef WETBASE_UNPACK
+    for (const LaneArray field : kLawOutputs)
+      (b.*field)[l] = (packed.*field)[k];
   }
 }
 
-// Bit l set where flag[l] != 0, for lanes [0, count): four (double) or eight (float) lanes a
-// compare with AVX2, where the one-lane loop's counter made each lane wait on the last.
+// Bit l set where flag[l] != 0, for lanes [0, count): four lanes a compare with AVX2, where the
+// one-lane loop's counter made each lane wait on the last.
 static_assert(ContactBatch::kCapacity <= 64, "the near-limit lanes are listed in 64 bits");
 #ifdef WETBASE_X86_INTRINSICS
-// Lanes [0, whole), whole a multiple of four (eight).
+// Lanes [0, whole), whole a multiple of four.
 WETBASE_AVX2 std::uint64_t nonzero_groups_avx2(const double* flag, std::size_t whole) {
   std::uint64_t mask = 0;
   for (std::size_t l = 0; l < whole; l += 4) {
@@ -809,43 +761,32 @@ WETBASE_AVX2 std::uint64_t nonzero_groups_avx2(const double* flag, std::size_t w
   }
   return mask;
 }
-WETBASE_AVX2 std::uint64_t nonzero_groups_avx2(const float* flag, std::size_t whole) {
-  std::uint64_t mask = 0;
-  for (std::size_t l = 0; l < whole; l += 8) {
-    const __m256 nonzero =
-        _mm256_cmp_ps(_mm256_loadu_ps(flag + l), _mm256_setzero_ps(), _CMP_NEQ_UQ);
-    mask |= static_cast<std::uint64_t>(_mm256_movemask_ps(nonzero)) << l;
-  }
-  return mask;
-}
 #endif
-template <class Real>
-std::uint64_t nonzero_lanes(const Real* flag, std::size_t count) {
+std::uint64_t nonzero_lanes(const double* flag, std::size_t count) {
   std::uint64_t mask = 0;
   std::size_t l = 0;
 #ifdef WETBASE_X86_INTRINSICS
   static const bool avx2 = cpu_has_avx2();
   if (avx2) {
-    constexpr std::size_t kGroup = 32 / sizeof(Real);
-    l = count / kGroup * kGroup;
+    l = count / 4 * 4;
     mask = nonzero_groups_avx2(flag, l);
   }
 #endif
   for (; l < count; ++l)
-    mask |= static_cast<std::uint64_t>(flag[l] != Real(0)) << l;
+    mask |= static_cast<std::uint64_t>(flag[l] != 0.0) << l;
   return mask;
 }
+}  // namespace
 
-template <class Lanes, class Real = RealOf<Lanes>>
-void coulomb_batch(Lanes& b, std::size_t count, Real friction, Real dt_s, bool rotate_history,
-                   CoulombPath path) {
+void hertz_mindlin_batch(ContactBatch& b, std::size_t count, double friction, double dt_s,
+                         bool rotate_history, CoulombPath path) {
   // Where most lanes slip (a moist bed, where the liquid bridges press the grains together
   // and the lanes reach beyond contact, or a plate's loading), evaluating them twice costs more
   // than the sticking pass saves: the whole batch goes to the exact law. Adaptively, which path
   // a batch takes follows the previous batch of this thread (the pair order is spatial, so
   // neighbouring batches are alike); every path gives the same bits.
   thread_local bool mostly_near_limit = false;
-  alignas(64) Real near_limit[ContactBatch::kCapacity];
+  alignas(64) double near_limit[ContactBatch::kCapacity];
   if (path == CoulombPath::kExact || (path == CoulombPath::kAdaptive && mostly_near_limit)) {
     hertz_mindlin_exact(b, count, friction, dt_s, rotate_history, near_limit);
     const auto near = static_cast<std::size_t>(std::popcount(nonzero_lanes(near_limit, count)));
@@ -863,22 +804,10 @@ void coulomb_batch(Lanes& b, std::size_t count, Real friction, Real dt_s, bool r
     lanes[k] = static_cast<unsigned>(std::countr_zero(near_lanes));
   // The lanes near the Coulomb limit, packed into a batch of their own so that the exact law
   // runs vectorised over them alone.
-  thread_local Lanes packed;
+  thread_local ContactBatch packed;
   pack_law_lanes(packed, b, lanes, near);
   hertz_mindlin_exact(packed, near, friction, dt_s, rotate_history, near_limit);
   unpack_law_lanes(b, packed, lanes, near);
-}
-}  // namespace
-
-void hertz_mindlin_batch(ContactBatch& b, std::size_t count, double friction, double dt_s,
-                         bool rotate_history, CoulombPath path) {
-  coulomb_batch(b, count, friction, dt_s, rotate_history, path);
-}
-
-void hertz_mindlin_batch(SingleLawLanes& lanes, std::size_t count, double friction, double dt_s,
-                         bool rotate_history, CoulombPath path) {
-  coulomb_batch(lanes, count, static_cast<float>(friction), static_cast<float>(dt_s),
-                rotate_history, path);
 }
 
 }  // namespace wetbase::sim

@@ -112,38 +112,6 @@ struct alignas(64) ContactBatch {
   }
 };
 
-// The fields of the contact law's lanes, inputs (what hertz_mindlin_batch reads) and outputs
-// (what it writes; the history is both), named once for ContactBatch and SingleLawLanes.
-#define WETBASE_LAW_INPUT_FIELDS(X)                                                          \
-  X(normal_x)                                                                                \
-  X(normal_y) X(normal_z) X(overlap_m) X(velocity_x) X(velocity_y) X(velocity_z)             \
-      X(normal_spin_rad_per_s) X(normal_stiffness) X(tangential_stiffness) X(normal_damping) \
-          X(tangential_damping) X(moisture_force_N) X(history_x) X(history_y) X(history_z)   \
-              X(lever_first_m) X(lever_second_m)
-#define WETBASE_LAW_OUTPUT_FIELDS(X)                                                             \
-  X(force_x)                                                                                     \
-  X(force_y) X(force_z) X(torque_first_x) X(torque_first_y) X(torque_first_z) X(torque_second_x) \
-      X(torque_second_y) X(torque_second_z) X(history_x) X(history_y) X(history_z)
-
-// The contact law's lanes in single precision (SceneDef::contact_precision kSingle): eight
-// lanes to an AVX2 register where ContactBatch has four. contact_geometry_batch fills them from
-// a ContactBatch's gathered lanes, in double precision up to the overlap and the relative
-// velocity (the overlap is a difference of two near-equal lengths, which single precision would
-// resolve only to a few parts in 1e4), and rounds the results once; hertz_mindlin_batch then
-// evaluates the law on them in single precision. Each lane's result is within a few float
-// roundings of the double law's (tests/sim_core/test_contact_batch.cpp); the state then follows
-// another trajectory, as any perturbation of round-off size makes a granular bed do
-// (docs/accuracy.md, "Single-precision contact law").
-struct alignas(64) SingleLawLanes {
-  static constexpr std::size_t kCapacity = ContactBatch::kCapacity;
-#define WETBASE_FLOAT_LANES(name) float name[kCapacity];
-  WETBASE_LAW_INPUT_FIELDS(WETBASE_FLOAT_LANES)
-  float force_x[kCapacity], force_y[kCapacity], force_z[kCapacity];
-  float torque_first_x[kCapacity], torque_first_y[kCapacity], torque_first_z[kCapacity];
-  float torque_second_x[kCapacity], torque_second_y[kCapacity], torque_second_z[kCapacity];
-#undef WETBASE_FLOAT_LANES
-};
-
 inline constexpr unsigned kNoGhost = ~0u;
 
 // What gather_pair_inputs_batch reads: the particles' arrays; the ghost records, ten doubles
@@ -184,9 +152,6 @@ void gather_pair_positions_batch(ContactBatch& batch, std::size_t count, const P
 // Lanes [0, count). Compiled for several instruction sets (SSE2, AVX2, AVX-512), chosen at run
 // time; none contracts into fused multiply-add, so every version rounds as the scalar path.
 void contact_geometry_batch(ContactBatch& batch, std::size_t count);
-// The same geometry, rounded to single precision into law's lanes [0, count), with the lanes'
-// coefficients and stored history (moisture_force_N 0: single precision is for dry pairs).
-void contact_geometry_batch(const ContactBatch& batch, std::size_t count, SingleLawLanes& law);
 // The normal and the overlap alone, by the same operations as contact_geometry_batch (so the
 // same values): a gap lane's force is the moisture force along the normal.
 void contact_normal_batch(ContactBatch& batch, std::size_t count);
@@ -211,9 +176,6 @@ enum class CoulombPath { kAdaptive, kStickingFirst, kExact };
 // rotate_history false: the stored overlap is summed as it is (DEMP-3D), see
 // hertz_mindlin_contact.
 void hertz_mindlin_batch(ContactBatch& batch, std::size_t count, double friction, double dt_s,
-                         bool rotate_history = true, CoulombPath path = CoulombPath::kAdaptive);
-// The same law, by the same operations, in single precision (friction and dt_s rounded once).
-void hertz_mindlin_batch(SingleLawLanes& lanes, std::size_t count, double friction, double dt_s,
                          bool rotate_history = true, CoulombPath path = CoulombPath::kAdaptive);
 
 }  // namespace wetbase::sim

@@ -103,12 +103,6 @@ SceneDef procedure_scene(const ProcedureDef& def, bool dry) {
   return scene;
 }
 
-std::string specimen_file_name(std::uint64_t key) {
-  char name[64];
-  std::snprintf(name, sizeof name, "specimen-%016llx.ckpt", static_cast<unsigned long long>(key));
-  return name;
-}
-
 // Key of the dry specimen: the generated particles (mixture, count, cylinder and seed), the
 // container, the bodies it carries, the step, the drop's end rule and the engine version.
 std::uint64_t specimen_key(const ProcedureDef& def, const World& w) {
@@ -131,9 +125,6 @@ std::uint64_t specimen_key(const ProcedureDef& def, const World& w) {
                             def.laws.tangential_history == TangentialHistory::kSummed ? 1.0 : 0.0,
                             def.laws.gravity_m_per_s2.z};
   h.bytes(numbers, sizeof numbers);
-  // Only where single (so that every double specimen keeps its key).
-  if (def.laws.contact_precision == ContactPrecision::kSingle)
-    h.text("contact-precision single");
   for (const Material& m : def.laws.materials) {
     const double props[] = {m.youngs_modulus_Pa, m.poisson_ratio, m.density_kg_per_m3};
     h.bytes(props, sizeof props);
@@ -361,7 +352,8 @@ void prepare_specimen(const ProcedureDef& def, const RunControl& control, Runner
                       World& wet, ProcedureProgress& progress, bool resume_drop) {
   World dry(procedure_scene(def, true));
   const std::uint64_t key = specimen_key(def, dry);
-  const std::string name = specimen_file_name(key);
+  char name[64];
+  std::snprintf(name, sizeof name, "specimen-%016llx.ckpt", static_cast<unsigned long long>(key));
   const std::string path = control.cache_dir.empty() ? "" : control.cache_dir + "/" + name;
   const std::string record_path = path + ".phase";
   if (resume_drop) {
@@ -595,13 +587,6 @@ void validate_procedure(const ProcedureDef& def) {
   require(def.laws.materials.size() >= 2, "materials",
           "at least 2 (0: particles, 1: steel of the container and instruments)",
           static_cast<double>(def.laws.materials.size()));
-  if (def.laws.contact_precision == ContactPrecision::kSingle &&
-      (def.moisture_model != "none" || !std::holds_alternative<NoMoisture>(def.laws.moisture))) {
-    throw std::invalid_argument(
-        "contact_precision: \"single\" is implemented for dry tests only "
-        "(moisture model \"none\"), got the moisture model \"" +
-        def.moisture_model + "\"");
-  }
   require(def.history_interval_s > 0, "history_interval_s", "> 0", def.history_interval_s);
   require(def.hold_until_s >= 0 && def.hold_until_s <= 100, "hold_until_s", "in [0, 100] s",
           def.hold_until_s);
@@ -1001,11 +986,6 @@ TestResult run_procedure(const ProcedureDef& def, const RunControl& control,
                           def.dcp.boundary_diameters * 2.0 * w.model().max_radius_m;
   }
   return r;
-}
-
-std::string specimen_cache_name(const ProcedureDef& def) {
-  const World dry(procedure_scene(def, true));
-  return specimen_file_name(specimen_key(def, dry));
 }
 
 }  // namespace wetbase::sim

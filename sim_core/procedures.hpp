@@ -331,9 +331,4 @@ TestResult run_procedure(const ProcedureDef& def, const RunControl& control,
 // Checks a definition; throws std::invalid_argument naming the field and its allowed range.
 void validate_procedure(const ProcedureDef& def);
 
-// The dry specimen's file name in the cache directory (specimen-KEY.ckpt): the same for every
-// definition whose drop is the same, another for one whose drop differs (particles, container,
-// step, the drop's rule and laws, single precision, the engine version).
-std::string specimen_cache_name(const ProcedureDef& def);
-
 }  // namespace wetbase::sim

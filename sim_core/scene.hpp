@@ -21,9 +21,6 @@ struct ParticleDef {
 };
 
 enum class TangentialHistory { kRotated, kSummed };
-// Arithmetic of the particle-pair contact law: double throughout, or single precision from the
-// overlap on (SingleLawLanes; dry scenes only). Walls and bodies stay in double either way.
-enum class ContactPrecision { kDouble, kSingle };
 
 // Vertical cylinder (inner surface, axis through (center_x, center_y)) standing on a floor plane.
 // Either part can be switched off, e.g. a floor alone for single-sphere tests.
@@ -98,9 +95,6 @@ struct SceneDef {
   // Tangential history: rotated into each new contact plane (the PFC memo, eq 2; PFC3D), or
   // summed as a plain vector (DEMP-3D, report 9.5.1), for comparing the two codes.
   TangentialHistory tangential_history = TangentialHistory::kRotated;
-  // Single precision runs the dense bed about 1.1x faster (docs/performance.md); whether it
-  // leaves Delta and the DPI alone is docs/accuracy.md's question, so double is the default.
-  ContactPrecision contact_precision = ContactPrecision::kDouble;
 
   // Time step: 0 = automatic (see stable_time_step). Reported by World::time_step_s().
   double time_step_s = 0.0;

@@ -325,24 +325,8 @@ void World::set_moisture(const MoistureLaw& law) {
   rebuild_pending_ = true;
 }
 
-namespace {
-void check_contact_precision(ContactPrecision precision, const MoistureLaw& law) {
-  if (precision == ContactPrecision::kSingle && !std::holds_alternative<NoMoisture>(law)) {
-    throw SceneError("contact_precision",
-                     "\"single\" is implemented for dry scenes only (moisture law \"none\"); "
-                     "use \"double\" with a moisture law");
-  }
-}
-}  // namespace
-
-void World::set_contact_precision(ContactPrecision precision) {
-  check_contact_precision(precision, model_.scene.moisture);
-  model_.scene.contact_precision = precision;
-}
-
 void World::adopt_moisture(const MoistureLaw& law) {
   Model& m = model_;
-  check_contact_precision(m.scene.contact_precision, law);
   m.scene.moisture = resolve_moisture(law, m.radius_m);
   m.moisture_range_m =
       std::visit([&](const auto& l) { return l.max_range_m(m.max_radius_m); }, m.scene.moisture);
@@ -667,7 +651,6 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   const double mu = m.scene.particle_friction;
   const double mu_wall = m.scene.wall_friction;
   const bool rotate_history = m.scene.tangential_history == TangentialHistory::kRotated;
-  const bool single_precision = m.scene.contact_precision == ContactPrecision::kSingle;
   const auto& x = s.position_m;
   const auto& v = s.velocity_m_per_s;
   const auto& w = s.angular_velocity_rad_per_s;
@@ -726,25 +709,6 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     };
     const auto flush = [&] {
       gather_pair_inputs_batch(batch, contact_lanes, from);
-      if constexpr (!Moisture::kActive) {
-        if (single_precision) {
-          // adopt_moisture allows single precision for dry scenes alone.
-          thread_local SingleLawLanes single;
-          contact_geometry_batch(batch, contact_lanes, single);
-          hertz_mindlin_batch(single, contact_lanes, mu, dt, rotate_history);
-          for (std::size_t r = 0; r < contact_lanes; ++r) {
-            history[batch.history_slot[r]] = {single.history_x[r], single.history_y[r],
-                                              single.history_z[r]};
-            emit(batch.first[r], batch.second[r],
-                 Vec3{single.force_x[r], single.force_y[r], single.force_z[r]},
-                 Vec3{single.torque_first_x[r], single.torque_first_y[r], single.torque_first_z[r]},
-                 Vec3{single.torque_second_x[r], single.torque_second_y[r],
-                      single.torque_second_z[r]});
-          }
-          contact_lanes = 0;
-          return;
-        }
-      }
       contact_geometry_batch(batch, contact_lanes);
       if constexpr (CachesContactForce<Moisture>) {
         // Touching lanes take their pair's cached force (the value force_N would return); the

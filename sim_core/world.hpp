@@ -144,10 +144,6 @@ class World {
   // neighbour list is rebuilt for the new range before the next force evaluation. Throws
   // SceneError like the constructor for an invalid law.
   void set_moisture(const MoistureLaw& law);
-  // Switches the pair law's arithmetic (SceneDef::contact_precision) from the next force
-  // evaluation on, e.g. on a bed settled in double precision; throws SceneError for single
-  // precision with a moisture law.
-  void set_contact_precision(ContactPrecision precision);
   // Rebuilds the neighbour list and re-evaluates the forces, e.g. after a checkpoint from a
   // scene with other laws (the dry drop) was loaded into this one.
   void refresh_forces() {

@@ -61,10 +61,6 @@ TEST_CASE("malformed and ill-typed input is rejected with the field named", "[js
              Catch::StartsWith("tangential_history |") && Catch::Contains("\"summed\""));
   CHECK(parse_run_spec_text(with("\"tangential_history\": \"summed\"")).scene.tangential_history ==
         wetbase::sim::TangentialHistory::kSummed);
-  CHECK_THAT(field_of(with("\"contact_precision\": \"half\"")),
-             Catch::StartsWith("contact_precision |") && Catch::Contains("\"single\""));
-  CHECK(parse_run_spec_text(with("\"contact_precision\": \"single\"")).scene.contact_precision ==
-        wetbase::sim::ContactPrecision::kSingle);
   // JSON has no NaN; a huge literal overflows to infinity and is refused as non-finite.
   CHECK_THAT(field_of(with("\"time_step_s\": 1e400")),
              Catch::StartsWith("(document)") || Catch::StartsWith("time_step_s"));

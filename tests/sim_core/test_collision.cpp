@@ -19,12 +19,10 @@ struct Collision {
 };
 
 // Head-on collision of two equal granite spheres (radius 5 mm) approaching at relative speed v.
-Collision head_on(double v, double alpha, double steps_per_contact,
-                  ContactPrecision precision = ContactPrecision::kDouble) {
+Collision head_on(double v, double alpha, double steps_per_contact) {
   const double r = 0.005;
   SceneDef s = free_space_scene();
   s.damping_alpha = alpha;
-  s.contact_precision = precision;
   s.particles = {sphere({0, 0, 0}, r, {0.5 * v, 0, 0}),
                  sphere({2 * r + 1e-5, 0, 0}, r, {-0.5 * v, 0, 0})};
   const double m = sphere_mass_kg(kGranite, r);
@@ -92,33 +90,6 @@ TEST_CASE("restitution for alpha = 0.07 is independent of impact speed", "[colli
   // the report gives one significant figure, so accept 0.85 to 0.95.
   CHECK(lo > 0.85);
   CHECK(hi < 0.95);
-}
-
-// The pair law in single precision (SceneDef::contact_precision kSingle) against the same
-// closed forms, with the same bounds as in double. Its force's rounding error, about 1e-7 of the
-// force per step and random in sign, adds to the energy far less than velocity Verlet's own
-// O((dt/t_c)^2) (measured: |energy ratio - 1| <= 4.3e-9 at all three speeds); with damping
-// the restitution is double's to 1e-6 (measured 5e-9), and the contact lasts as many steps.
-TEST_CASE("single precision: Hertz contact duration, energy and restitution", "[collision]") {
-  const double r = 0.005, m = sphere_mass_kg(kGranite, r);
-  const double e_eff = mix_materials(kGranite, kGranite).effective_youngs_modulus_Pa;
-  for (double v : {0.1, 1.0, 5.0}) {
-    const Collision c = head_on(v, 0.0, 2000.0, ContactPrecision::kSingle);
-    const double t_c = 2.868 * std::pow((0.25 * m * m) / (0.5 * r * e_eff * e_eff * v), 0.2);
-    std::printf(
-        "single precision, head-on at %.1f m/s: contact %.6g s vs Hertz %.6g s, energy "
-        "%+.2e, e %.9f\n",
-        v, c.contact_duration_s, t_c, c.energy_ratio - 1, c.restitution);
-    CHECK(near_rel(c.contact_duration_s, t_c, 0.01));
-    CHECK(std::abs(c.energy_ratio - 1.0) < 1e-6);
-    CHECK(near_rel(c.restitution, 1.0, 1e-6));
-    const Collision damped_single = head_on(v, 0.07, 1000.0, ContactPrecision::kSingle);
-    const Collision damped_double = head_on(v, 0.07, 1000.0);
-    std::printf("  alpha 0.07: e %.9f single, %.9f double\n", damped_single.restitution,
-                damped_double.restitution);
-    CHECK(near_rel(damped_single.restitution, damped_double.restitution, 1e-6));
-    CHECK(damped_single.contact_duration_s == damped_double.contact_duration_s);
-  }
 }
 
 TEST_CASE("a sphere resting on the floor sits at the Hertz static overlap", "[collision]") {

@@ -63,21 +63,4 @@ TEST_CASE("scene validation names the field and the allowed range", "[health]") 
   s.particles = {sphere({0, 0, 0}, 0.005)};
   s.damping_alpha = -1;
   CHECK_THROWS_WITH(World(s), Catch::Contains("damping_alpha") && Catch::Contains("[0, 2]"));
-  // Single precision is implemented for the dry pair law alone: a moisture law with it is
-  // refused at load time and when either is switched on later, and the refusal changes nothing.
-  s.damping_alpha = 0.07;
-  s.contact_precision = ContactPrecision::kSingle;
-  s.moisture = SuctionMoisture{1e3};
-  CHECK_THROWS_WITH(World(s), Catch::StartsWith("contact_precision: ") && Catch::Contains("dry"));
-  s.moisture = NoMoisture{};
-  World single(s);
-  CHECK_THROWS_WITH(single.set_moisture(SuctionMoisture{1e3}),
-                    Catch::StartsWith("contact_precision: "));
-  CHECK(std::holds_alternative<NoMoisture>(single.model().scene.moisture));
-  s.contact_precision = ContactPrecision::kDouble;
-  s.moisture = SuctionMoisture{1e3};
-  World wet(s);
-  CHECK_THROWS_WITH(wet.set_contact_precision(ContactPrecision::kSingle),
-                    Catch::StartsWith("contact_precision: "));
-  CHECK(wet.model().scene.contact_precision == ContactPrecision::kDouble);
 }

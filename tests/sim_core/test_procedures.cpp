@@ -391,17 +391,6 @@ TEST_CASE("Procedure definitions are validated with the field and range", "[proc
   d = procedure_preset(TestKind::kDcp, "quick");
   d.dcp.blows = 0;
   CHECK_THROWS_WITH(validate_procedure(d), Catch::StartsWith("dcp.blows must be in [1, 100]"));
-  d = procedure_preset(TestKind::kLwd, "quick");
-  const std::string double_specimen = specimen_cache_name(d);
-  CHECK(specimen_cache_name(d) == double_specimen);
-  d.laws.contact_precision = ContactPrecision::kSingle;
-  CHECK_NOTHROW(validate_procedure(d));
-  // A specimen dropped in single precision is another specimen.
-  CHECK(specimen_cache_name(d) != double_specimen);
-  d.moisture_model = "suction";
-  d.laws.moisture = SuctionMoisture{1e3};
-  CHECK_THROWS_WITH(validate_procedure(d),
-                    Catch::StartsWith("contact_precision: ") && Catch::Contains("\"suction\""));
   CHECK_THROWS_WITH(procedure_preset(TestKind::kLwd, "fast"),
                     Catch::Contains("quick, standard, report"));
   // The standard preset is quick at the report's cylinders, plate, loads and lid.

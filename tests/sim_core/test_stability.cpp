@@ -157,10 +157,8 @@ TEST_CASE("Energy of a closed undamped frictionless bed: bounded error scaling a
   struct Result {
     double error, steps;
   };
-  const auto max_error = [](double dt_fraction,
-                            ContactPrecision precision = ContactPrecision::kDouble) {
+  const auto max_error = [](double dt_fraction) {
     SceneDef s = small_drop(80, 11);
-    s.contact_precision = precision;
     s.damping_alpha = 0.0;
     s.particle_friction = 0.0;
     s.wall_friction = 0.0;
@@ -188,14 +186,7 @@ TEST_CASE("Energy of a closed undamped frictionless bed: bounded error scaling a
                                 << "; finest run " << eighth.steps << " steps");
   CHECK(eighth.steps > 1e5);
   CHECK(automatic.error < 1e-4);  // measured 2e-5
-  // The pair law in single precision (walls stay double) keeps the same bound: its rounding,
-  // about 1e-7 of each force per step, is far below the integrator's error at this step.
-  const Result single = max_error(1.0, ContactPrecision::kSingle);
-  INFO("single precision: relative energy error " << single.error);
-  CHECK(single.error < 1e-4);
-  // Measured 1.99329e-5 against 1.99328e-5: the integrator's error, not the rounding.
-  CHECK(near_rel(single.error, automatic.error, 0.01));
-  CHECK(slope1 > 1.6);  // 2 +/- 0.4: the excursions are single sampled events
+  CHECK(slope1 > 1.6);            // 2 +/- 0.4: the excursions are single sampled events
   CHECK(slope1 < 2.4);
   CHECK(slope2 > 1.6);
   CHECK(slope2 < 2.4);
