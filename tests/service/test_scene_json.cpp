@@ -169,30 +169,35 @@ TEST_CASE("Procedure scenes round-trip and refuse bad input by field", "[scene_j
         wetbase::sim::particle_count_for_fill(def.specimen.mixture, 0.065, 0.1, 0.6));
 }
 
-TEST_CASE("examples/report-lwd-fast.json is the report LWD with only its step and impacts changed",
-          "[scene_json]") {
-  // The candidate faster numerics of docs/accuracy.md: twice the automatic step, compaction
-  // impacts that end when settled (at least 0.25 s). Everything else must be the preset's, or
-  // its comparison with the preset's runs would measure more than those two knobs.
+TEST_CASE(
+    "examples/report-lwd|dcp-fast.json are the report presets with only the step and "
+    "impacts changed",
+    "[scene_json]") {
+  // The candidate faster numerics of docs/accuracy.md: twice the automatic step and, for the
+  // LWD, compaction impacts that end when settled (at least 0.25 s, as the DCP's already do).
+  // Everything else must be the preset's, or their comparison with the preset's runs would
+  // measure more than those knobs.
   using wetbase::sim::TestKind;
-  std::string text;
-  REQUIRE_NOTHROW(
-      text = read_input_file(std::string(WETBASE_SOURCE_DIR) + "/examples/report-lwd-fast.json"));
-  const wetbase::sim::ProcedureDef fast = parse_procedure_spec_text(text, TestKind::kLwd, "quick");
-  const wetbase::sim::ProcedureDef preset =
-      wetbase::sim::procedure_preset(TestKind::kLwd, "report");
-  CHECK(preset.laws.time_step_s == 1e-6);
-  CHECK_FALSE(preset.compaction.impact_ends_when_settled);
-  CHECK(fast.laws.time_step_s == 0.0);  // automatic
-  CHECK(fast.laws.time_step_safety == 2.0);
-  CHECK(fast.compaction.impact_ends_when_settled);
-  CHECK(fast.compaction.impact_min_s == 0.25);
-  wetbase::sim::ProcedureDef back = fast;
-  back.laws.time_step_s = preset.laws.time_step_s;
-  back.laws.time_step_safety = preset.laws.time_step_safety;
-  back.compaction.impact_ends_when_settled = preset.compaction.impact_ends_when_settled;
-  back.compaction.impact_min_s = preset.compaction.impact_min_s;
-  CHECK(procedure_to_json(back) == procedure_to_json(preset));
+  for (const auto& [kind, file] : {std::pair{TestKind::kLwd, "report-lwd-fast.json"},
+                                   std::pair{TestKind::kDcp, "report-dcp-fast.json"}}) {
+    INFO(file);
+    std::string text;
+    REQUIRE_NOTHROW(text = read_input_file(std::string(WETBASE_SOURCE_DIR) + "/examples/" + file));
+    const wetbase::sim::ProcedureDef fast = parse_procedure_spec_text(text, kind, "quick");
+    const wetbase::sim::ProcedureDef preset = wetbase::sim::procedure_preset(kind, "report");
+    CHECK(preset.laws.time_step_s == 1e-6);
+    CHECK(preset.compaction.impact_ends_when_settled == (kind == TestKind::kDcp));
+    CHECK(fast.laws.time_step_s == 0.0);  // automatic
+    CHECK(fast.laws.time_step_safety == 2.0);
+    CHECK(fast.compaction.impact_ends_when_settled);
+    CHECK(fast.compaction.impact_min_s == 0.25);
+    wetbase::sim::ProcedureDef back = fast;
+    back.laws.time_step_s = preset.laws.time_step_s;
+    back.laws.time_step_safety = preset.laws.time_step_safety;
+    back.compaction.impact_ends_when_settled = preset.compaction.impact_ends_when_settled;
+    back.compaction.impact_min_s = preset.compaction.impact_min_s;
+    CHECK(procedure_to_json(back) == procedure_to_json(preset));
+  }
 }
 
 TEST_CASE("Moisture models from physical inputs: derived parameters, round trip, refusals",
