@@ -389,7 +389,10 @@ namespace {
 // The fields a procedure scene shares with a run scene: force laws, damping, step, threads.
 MoistureInput read_laws_and_numerics(ObjectReader& r, sim::SceneDef& s,
                                      std::optional<sim::TestKind> kind) {
+  // No moisture block is the dry "none" model, named as an explicit {"law": "none"} names it
+  // (result.json's moisture_model, the "moisture on (none)" phase).
   MoistureInput moisture;
+  moisture.model = "none";
   moisture.inputs = {{"law", "none"}};
   if (r.has("moisture")) {
     moisture = parse_moisture_input(r.raw("moisture"), kind);

@@ -162,6 +162,12 @@ TEST_CASE("Procedure scenes round-trip and refuse bad input by field", "[scene_j
   CHECK(dcp_field_of(R"({"procedure": {"lwd": {"plate_mass_kg": 20}}})") == "procedure.lwd");
   CHECK(procedure_field_of(R"({"procedure": {"dcp": {"blows": 3}}})") == "procedure.dcp");
   CHECK(dcp_field_of(R"({"procedure": {"compaction": {"max_impacts": 3}}})") == "(accepted)");
+  // No moisture block is the dry model, named as the presets and {"law": "none"} name it.
+  for (const char* text : {"{}", R"({"moisture": {"law": "none"}})"}) {
+    CAPTURE(text);
+    CHECK(parse_procedure_spec_text(text, TestKind::kDcp, "report").moisture_model == "none");
+  }
+  CHECK(wetbase::sim::procedure_preset(TestKind::kDcp, "report").moisture_model == "none");
   // A fill target gives the count at the report's settled solid fraction of 0.6.
   const auto def =
       parse_procedure_spec_text(R"({"generate": {"fill_height_m": 0.1}})", TestKind::kLwd, "quick");
