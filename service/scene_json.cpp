@@ -389,15 +389,14 @@ namespace {
 // The fields a procedure scene shares with a run scene: force laws, damping, step, threads.
 MoistureInput read_laws_and_numerics(ObjectReader& r, sim::SceneDef& s,
                                      std::optional<sim::TestKind> kind) {
-  // No moisture block is the dry "none" model, named as an explicit {"law": "none"} names it
-  // (result.json's moisture_model, the "moisture on (none)" phase).
-  MoistureInput moisture;
-  moisture.model = "none";
-  moisture.inputs = {{"law", "none"}};
-  if (r.has("moisture")) {
-    moisture = parse_moisture_input(r.raw("moisture"), kind);
+  // No moisture block parses as an explicit {"law": "none"}: the same model name, inputs and
+  // derived fields (result.json's moisture_model, the "moisture on (none)" phase).
+  const bool has_moisture = r.has("moisture");
+  const json no_moisture = {{"law", "none"}};
+  MoistureInput moisture =
+      parse_moisture_input(has_moisture ? r.raw("moisture") : no_moisture, kind);
+  if (has_moisture)
     s.moisture = moisture.law;
-  }
 
   s.gravity_m_per_s2 = r.vec3("gravity_m_per_s2", s.gravity_m_per_s2, 1e4);
   s.particle_friction = r.number("particle_friction", s.particle_friction, 0.0, 10.0, "in [0, 10]");
