@@ -600,10 +600,11 @@ void World::set_thread_cost_rates(std::vector<double> rate_per_particle) {
 
 namespace {
 // A window long enough that a block's busy time is well above the clock's and the scheduler's
-// noise (about 1 s of work on the report bed), and a threshold above the scatter of balanced
-// windows, so that the split is not redone for noise.
+// noise (about 1 s of work on the report bed), and a threshold that leaves the split alone for
+// noise (1.01 re-split for it) but not for a lasting imbalance of a few per cent: 1.02 ran the
+// benches 1.5 % faster than 1.05, 21 of 26 alternating pairs (docs/performance.md).
 constexpr std::uint64_t kRebalanceWindowSteps = 1000;
-constexpr double kRebalanceThreshold = 1.05;
+constexpr double kRebalanceThreshold = 1.02;
 }  // namespace
 
 void World::rebalance_blocks() {
