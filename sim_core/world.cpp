@@ -947,10 +947,8 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   // runs gravity, pairs in ascending pair order, surfaces, whatever the number of blocks: one
   // thread and many give bit-identical results.
   const std::size_t blocks = part.incoming.size();
-  if (batches_.size() < blocks)
-    batches_.resize(blocks);
-  if (gap_batches_.size() < blocks)
-    gap_batches_.resize(blocks);
+  if (scratch_.size() < blocks)
+    scratch_.resize(blocks);
   if (body_force_terms_N_.size() < blocks)
     body_force_terms_N_.resize(blocks);
   for (std::size_t b = 0; b < blocks; ++b)
@@ -1004,7 +1002,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
           for (const auto& [k, slot] : part.active_incoming[b])
             visit(k, slot);
         },
-        batches_[b], gap_batches_[b], part.cross_history_m.data(),
+        scratch_[b].batch, scratch_[b].gap_batch, part.cross_history_m.data(),
         [&](std::uint32_t i) { return part.ghost_of_particle[i]; },
         [](std::uint32_t) { return kNoGhost; },
         [&](std::uint32_t, std::uint32_t j, const Vec3& on_second, const Vec3&,
@@ -1025,7 +1023,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
             for (std::uint32_t k : pairs)
               visit(k, k);
           },
-          batches_[b], gap_batches_[b], nl.tangential_overlap_m.data(),
+          scratch_[b].batch, scratch_[b].gap_batch, nl.tangential_overlap_m.data(),
           [](std::uint32_t) { return kNoGhost; }, second_ghost,
           [&](std::uint32_t i, std::uint32_t j, const Vec3& on_second, const Vec3& torque_first,
               const Vec3& torque_second) {
@@ -1049,7 +1047,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     }
   };
   const auto phase_two = [&](std::size_t b) {
-    add_surface_contacts(b, batches_[b]);
+    add_surface_contacts(b, scratch_[b].batch);
     if (second_half_kick) {
       const double half = 0.5 * dt;
       for (std::uint32_t i = part.block_begin[b]; i < part.block_begin[b + 1]; ++i) {

@@ -310,8 +310,18 @@ class World {
     }
   };
   PairPartition partition_;
-  std::vector<ContactBatch> batches_;      // kernel scratch, one per thread
-  std::vector<ContactBatch> gap_batches_;  // the moist pass's gap lanes, one per thread
+  // Kernel scratch, one per block: its batch, and the moist pass's gap lanes. Each block's sits
+  // in pages of its own, a guard page past the last. Side by side, the lower block's thread,
+  // going through the end of its batch, slowed the next block's pair passes by a third on two
+  // threads (their lane listing by half), although no line was shared: the hardware
+  // prefetchers run ahead into the next lines, which the other thread writes at every lane
+  // (docs/performance.md, "The blocks' batches a page apart").
+  struct alignas(4096) BlockScratch {
+    ContactBatch batch;
+    ContactBatch gap_batch;
+    char guard[4096];
+  };
+  std::vector<BlockScratch> scratch_;
   // Per block and body: the z forces of the block's lanes with that body, in lane order (by
   // particle), summed after the parallel pass in block order. That is every particle's force
   // in ascending order, bit for bit (from +0, a zero added changes no sum), without the zeros
