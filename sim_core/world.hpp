@@ -313,9 +313,9 @@ class World {
   // Kernel scratch, one per block: its batch, and the moist pass's gap lanes. Each block's sits
   // in pages of its own, a guard page past the last. Side by side, the lower block's thread,
   // going through the end of its batch, slowed the next block's pair passes by a third on two
-  // threads (their lane listing by half), although no line was shared: the hardware
-  // prefetchers run ahead into the next lines, which the other thread writes at every lane
-  // (docs/performance.md, "The blocks' batches a page apart").
+  // threads (their lane listing by half), although no line was shared; most likely the
+  // hardware prefetchers ran ahead into the next lines, which the other thread writes at every
+  // lane (docs/performance.md, "The blocks' batches a page apart").
   struct alignas(4096) BlockScratch {
     ContactBatch batch;
     ContactBatch gap_batch;
