@@ -15,8 +15,13 @@
 
 #include "sim_core/contact_batch.hpp"
 #include "sim_core/contact_hertz_mindlin.hpp"
+#include "sim_core/kernel_clones.hpp"
 #include "sim_core/rigid_bodies.hpp"
 #include "sim_core/walls.hpp"
+
+#ifdef WETBASE_X86_INTRINSICS
+#include <immintrin.h>
+#endif
 
 namespace wetbase::sim {
 
@@ -581,9 +586,32 @@ void World::pack_ghosts(std::size_t block) {
   const State& s = state_;
   for (std::uint32_t g = p.ghost_begin[block]; g < p.ghost_begin[block + 1]; ++g) {
     const std::uint32_t i = p.ghost_particle[g];
-    p.ghost[g] = {s.position_m[i], s.velocity_m_per_s[i], s.angular_velocity_rad_per_s[i],
-                  model_.radius_m[i]};
+    const PairPartition::Ghost record{s.position_m[i], s.velocity_m_per_s[i],
+                                      s.angular_velocity_rad_per_s[i], model_.radius_m[i]};
+#ifdef WETBASE_X86_INTRINSICS
+    // Non-temporal stores: the other block's core read these lines last step, so an ordinary
+    // store first asks that core for each line (and pulls it back into this one) only to
+    // overwrite it. Streamed, the integration with the packing took 0.10-0.13 s instead of
+    // 0.14-0.17 s per 5,000 steps of the dense bed, and the step gained about 2 %
+    // (docs/performance.md, "The ghosts packed with non-temporal stores").
+    // A record is 16-byte aligned (PairPartition::Ghost) and read as doubles, as the fill
+    // reads it (PairSources).
+    double* to = reinterpret_cast<double*>(&p.ghost[g]);
+    const Vec3 &x = record.position_m, &v = record.velocity_m_per_s,
+               &w = record.angular_velocity_rad_per_s;
+    _mm_stream_pd(to, _mm_setr_pd(x.x, x.y));
+    _mm_stream_pd(to + 2, _mm_setr_pd(x.z, v.x));
+    _mm_stream_pd(to + 4, _mm_setr_pd(v.y, v.z));
+    _mm_stream_pd(to + 6, _mm_setr_pd(w.x, w.y));
+    _mm_stream_pd(to + 8, _mm_setr_pd(w.z, record.radius_m));
+#else
+    p.ghost[g] = record;
+#endif
   }
+#ifdef WETBASE_X86_INTRINSICS
+  // Streamed stores are weakly ordered: fenced before the barrier that hands them over.
+  _mm_sfence();
+#endif
 }
 
 void World::set_thread_cost_rates(std::vector<double> rate_per_particle) {

@@ -282,7 +282,8 @@ class World {
     // and at every split (ghost_particle ascending, block b's are [ghost_begin[b], [b + 1])),
     // so that the other block reads them as one contiguous run instead of scattered lines
     // another core has just written.
-    struct Ghost {
+    // 16-byte aligned for the packing's streamed stores (pack_ghosts).
+    struct alignas(16) Ghost {
       Vec3 position_m, velocity_m_per_s, angular_velocity_rad_per_s;
       double radius_m;
     };
