@@ -593,9 +593,9 @@ void World::pack_ghosts(std::size_t block) {
     // store first asks that core for each line (and pulls it back into this one) only to
     // overwrite it. Streamed, the integration with the packing took 0.10-0.13 s instead of
     // 0.14-0.17 s per 5,000 steps of the dense bed, and the step gained about 2 %
-    // (docs/performance.md, "The ghosts packed with non-temporal stores").
-    // A record is 16-byte aligned (PairPartition::Ghost) and read as doubles, as the fill
-    // reads it (PairSources).
+    // (docs/performance.md, "The ghosts packed with non-temporal stores"). The record is
+    // written as the fill reads it, ten doubles (the layout is asserted in compute_forces_with),
+    // in 16-byte pairs (PairPartition::Ghost is 16-byte aligned).
     double* to = reinterpret_cast<double*>(&p.ghost[g]);
     const Vec3 &x = record.position_m, &v = record.velocity_m_per_s,
                &w = record.angular_velocity_rad_per_s;
