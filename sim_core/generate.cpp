@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <tuple>
 #include <unordered_map>
 
 namespace wetbase::sim {
@@ -123,12 +124,16 @@ std::uint64_t spread_bits(std::uint64_t v) {
 
 }  // namespace
 
-// Orders particles along a Morton (Z-order) curve of cells of edge cell_m, ties by the current
-// order. Neighbours then sit close together in memory, in the engine's particle arrays and its
-// pair list, and a contiguous range of particles is a compact region (the engine's threads
-// each take one). A drop compresses the column mostly vertically, so the settled bed keeps most
-// of that locality.
-void sort_spatially(std::vector<ParticleDef>& particles, double cell_m) {
+// Orders particles by vertical slabs two cells wide along x, one slab boundary on the plane
+// x = split_x_m, and within each slab along a Morton (Z-order) curve of cells of edge cell_m,
+// ties by the current order. Neighbours then sit close together in memory, in the engine's
+// particle arrays and its pair list. A contiguous range of particles (the engine's threads each
+// take one) is then bounded by about vertical planes wherever it begins and ends, and two
+// halves by about the plane x = split_x_m. A drop compresses the column mostly vertically, so
+// the settled bed keeps both. The report's beds are 260 mm wide and 120-180 mm high, so a
+// vertical plane crosses fewer contacts than the horizontal-ish cut that halving a Morton order
+// alone makes (docs/performance.md, "Blocks split by vertical planes").
+void sort_spatially(std::vector<ParticleDef>& particles, double cell_m, double split_x_m) {
   if (particles.empty())
     return;
   Vec3 lo = particles.front().position_m;
@@ -139,18 +144,28 @@ void sort_spatially(std::vector<ParticleDef>& particles, double cell_m) {
   const auto cell = [&](double v, double origin) {
     return static_cast<std::uint64_t>(std::max(0.0, std::floor((v - origin) / cell_m)));
   };
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(particles.size());
+  struct Key {
+    std::int64_t slab;
+    std::uint64_t morton;
+    std::uint32_t index;
+    bool operator<(const Key& o) const {
+      return std::tie(slab, morton, index) < std::tie(o.slab, o.morton, o.index);
+    }
+  };
+  std::vector<Key> keys(particles.size());
   for (std::uint32_t i = 0; i < particles.size(); ++i) {
     const Vec3& x = particles[i].position_m;
-    keys[i] = {spread_bits(cell(x.x, lo.x)) | spread_bits(cell(x.y, lo.y)) << 1 |
+    const auto slab = static_cast<std::int64_t>(std::floor((x.x - split_x_m) / (2.0 * cell_m)));
+    keys[i] = {slab,
+               spread_bits(cell(x.x, lo.x)) | spread_bits(cell(x.y, lo.y)) << 1 |
                    spread_bits(cell(x.z, lo.z)) << 2,
                i};
   }
   std::sort(keys.begin(), keys.end());
   std::vector<ParticleDef> sorted;
   sorted.reserve(particles.size());
-  for (const auto& [key, i] : keys)
-    sorted.push_back(particles[i]);
+  for (const Key& key : keys)
+    sorted.push_back(particles[key.index]);
   particles = std::move(sorted);
 }
 
@@ -282,7 +297,7 @@ GeneratedParticles generate_in_cylinder(const GenerateDef& def, std::mt19937_64&
       }
     }
   }
-  sort_spatially(particles, cell);
+  sort_spatially(particles, cell, def.center_x_m);
   out.particles = std::move(particles);
   return out;
 }

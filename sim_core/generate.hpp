@@ -70,10 +70,12 @@ struct GeneratedParticles {
 
 // Deterministic for a given definition and rng state. Throws std::invalid_argument naming the
 // offending field.
-// The particles come out in spatial (Morton) order; see sort_spatially.
+// The particles come out in spatial order (vertical slabs, each along a Morton curve); see
+// sort_spatially.
 GeneratedParticles generate_in_cylinder(const GenerateDef& def, std::mt19937_64& rng);
 
-// Reorders particles along a Morton curve of cells of edge cell_m (stable within a cell).
-void sort_spatially(std::vector<ParticleDef>& particles, double cell_m);
+// Reorders particles by vertical slabs along x two cells of edge cell_m wide, one slab boundary on
+// x = split_x_m, each slab along a Morton curve of those cells (stable within a cell).
+void sort_spatially(std::vector<ParticleDef>& particles, double cell_m, double split_x_m);
 
 }  // namespace wetbase::sim

@@ -54,6 +54,11 @@ done
 # tolerances (x5) and no earlier with tighter ones (x0.2) than at x1; and the factor must act.
 # (The rule is tested once per 10 ms window and the rates fall steeply, so x0.5 and x2 can end
 # in the same window as x1: the tiny DCP's blow does.)
+# The tiny DCP's cone settles by the rule in about half its seeds: on a 60-particle, two-layer
+# bed it can bounce for over a second on a particle against the floor, a mode that the pair's
+# restitution damping (set by the pair's effective mass, the particle's) barely damps. Its
+# seed (4) is one in which the branched blow ends by the rule at x5 (0.24 s) before the cap
+# (x1 and x0.2 reach it); seed 3 was one until the generator's particle order changed.
 python3 - "$scene" "$work/long-scene.json" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
