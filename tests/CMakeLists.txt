@@ -14,6 +14,7 @@ add_executable(wetbase_tests
   sim_core/test_stability.cpp
   sim_core/test_bench_scenes.cpp
   sim_core/test_integrate.cpp
+  sim_core/test_generate.cpp
   calib/test_translation.cpp
   calib/test_targets.cpp
   calib/test_dem_fit.cpp
