@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <tuple>
 #include <unordered_map>
@@ -124,16 +125,16 @@ std::uint64_t spread_bits(std::uint64_t v) {
 
 }  // namespace
 
-// Orders particles by vertical slabs two cells wide along x, one slab boundary on the plane
-// x = split_x_m, and within each slab along a Morton (Z-order) curve of cells of edge cell_m,
-// ties by the current order. Neighbours then sit close together in memory, in the engine's
-// particle arrays and its pair list. A contiguous range of particles (the engine's threads each
-// take one) is then bounded by about vertical planes wherever it begins and ends, and two
-// halves by about the plane x = split_x_m. A drop compresses the column mostly vertically, so
-// the settled bed keeps both. The report's beds are 260 mm wide and 120-180 mm high, so a
-// vertical plane crosses fewer contacts than the horizontal-ish cut that halving a Morton order
-// alone makes (docs/performance.md, "Blocks split by vertical planes").
-void sort_spatially(std::vector<ParticleDef>& particles, double cell_m, double split_x_m) {
+// Orders particles along a Morton (Z-order) curve of cells of edge cell_m, ties by the current
+// order, and with vertical_split_x_m first by vertical slabs two cells wide along x, one slab
+// boundary on that plane. Neighbours then sit close together in memory, in the engine's
+// particle arrays and its pair list, and a contiguous range of particles (the engine's threads
+// each take one) is a compact region: bounded by about vertical planes with the slabs, and
+// about horizontal planes without them in a column taller than wide, whose key's top bits are
+// height bits. A drop compresses the column mostly vertically, so the settled bed keeps both
+// (docs/performance.md, "Blocks split by vertical planes").
+void sort_spatially(std::vector<ParticleDef>& particles, double cell_m,
+                    std::optional<double> vertical_split_x_m) {
   if (particles.empty())
     return;
   Vec3 lo = particles.front().position_m;
@@ -155,7 +156,10 @@ void sort_spatially(std::vector<ParticleDef>& particles, double cell_m, double s
   std::vector<Key> keys(particles.size());
   for (std::uint32_t i = 0; i < particles.size(); ++i) {
     const Vec3& x = particles[i].position_m;
-    const auto slab = static_cast<std::int64_t>(std::floor((x.x - split_x_m) / (2.0 * cell_m)));
+    const std::int64_t slab =
+        vertical_split_x_m
+            ? static_cast<std::int64_t>(std::floor((x.x - *vertical_split_x_m) / (2.0 * cell_m)))
+            : 0;
     keys[i] = {slab,
                spread_bits(cell(x.x, lo.x)) | spread_bits(cell(x.y, lo.y)) << 1 |
                    spread_bits(cell(x.z, lo.z)) << 2,
@@ -297,7 +301,16 @@ GeneratedParticles generate_in_cylinder(const GenerateDef& def, std::mt19937_64&
       }
     }
   }
-  sort_spatially(particles, cell, def.center_x_m);
+  // The threads' blocks are halves of this order, so it should cut the settled bed along its
+  // smaller section: a vertical plane through the axis (2 R H) for a wide bed like the LWD's
+  // (260 mm wide, 170 mm high), the plain Morton curve for a tall one like the DCP's (150 mm
+  // wide, 610 mm high), whose top bits are height bits, so that it halves about horizontally
+  // (pi R^2). The settled height is estimated at a solid fraction of 0.63, within the 0.60-0.654
+  // of report Tables 13 and 14; only the side of the threshold matters.
+  constexpr double kSettledSolidFraction = 0.63;
+  const double settled_height_m = solid_volume / (kSettledSolidFraction * area);
+  const bool wide = 2.0 * def.cylinder_radius_m * settled_height_m < area;
+  sort_spatially(particles, cell, wide ? std::optional<double>(def.center_x_m) : std::nullopt);
   out.particles = std::move(particles);
   return out;
 }

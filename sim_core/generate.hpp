@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -70,12 +71,16 @@ struct GeneratedParticles {
 
 // Deterministic for a given definition and rng state. Throws std::invalid_argument naming the
 // offending field.
-// The particles come out in spatial order (vertical slabs, each along a Morton curve); see
+// The particles come out in spatial order, split where the settled bed's section is smaller:
+// by vertical slabs, one boundary on the axis, when the bed will be wider than high (2 R H <
+// pi R^2), else along one Morton curve, which halves a tall column about horizontally; see
 // sort_spatially.
 GeneratedParticles generate_in_cylinder(const GenerateDef& def, std::mt19937_64& rng);
 
-// Reorders particles by vertical slabs along x two cells of edge cell_m wide, one slab boundary on
-// x = split_x_m, each slab along a Morton curve of those cells (stable within a cell).
-void sort_spatially(std::vector<ParticleDef>& particles, double cell_m, double split_x_m);
+// Reorders particles along a Morton curve of cells of edge cell_m (stable within a cell); with
+// vertical_split_x_m, first by vertical slabs along x two cells wide, one slab boundary on
+// x = *vertical_split_x_m, each slab along the Morton curve.
+void sort_spatially(std::vector<ParticleDef>& particles, double cell_m,
+                    std::optional<double> vertical_split_x_m);
 
 }  // namespace wetbase::sim
