@@ -7,6 +7,7 @@
 #include <cmath>
 #include <optional>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "sim_core/generate.hpp"
@@ -33,18 +34,27 @@ GeneratedParticles column(double cylinder_radius_m, double center_x_m, std::uint
   return generate_in_cylinder(gen, rng);
 }
 
-// Pairs closer than 3 radii whose particles lie in different halves of the order: what two
-// threads' blocks would share.
-std::size_t pairs_across_half(const std::vector<ParticleDef>& p) {
-  const std::size_t half = p.size() / 2;
-  std::size_t across = 0;
-  for (std::size_t i = 0; i < half; ++i) {
-    for (std::size_t j = half; j < p.size(); ++j) {
+// Index pairs (i < j) of the particles closer than 3 radii.
+std::vector<std::pair<std::size_t, std::size_t>> close_pairs(const std::vector<ParticleDef>& p) {
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
       const double reach = 1.5 * (p[i].radius_m + p[j].radius_m);
-      across += norm_sq(p[i].position_m - p[j].position_m) < reach * reach;
+      if (norm_sq(p[i].position_m - p[j].position_m) < reach * reach)
+        pairs.push_back({i, j});
     }
   }
-  return across;
+  return pairs;
+}
+
+// Close pairs whose particles lie in different halves of the order: what two threads' blocks
+// would share.
+std::size_t pairs_across_half(const std::vector<ParticleDef>& p) {
+  const std::size_t half = p.size() / 2;
+  const auto pairs = close_pairs(p);
+  return static_cast<std::size_t>(std::count_if(pairs.begin(), pairs.end(), [&](const auto& q) {
+    return q.first < half && q.second >= half;
+  }));
 }
 
 }  // namespace
@@ -84,16 +94,8 @@ TEST_CASE("Generated neighbours sit close together in the particle order", "[gen
   // (n / 10 here: 200 mm in slabs of 20 mm), so the 90th percentile stays below half the random
   // one and the median far below.
   std::vector<std::size_t> distance;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    for (std::size_t j = i + 1; j < p.size(); ++j) {
-      const double dx = p[i].position_m.x - p[j].position_m.x;
-      const double dy = p[i].position_m.y - p[j].position_m.y;
-      const double dz = p[i].position_m.z - p[j].position_m.z;
-      const double reach = 1.5 * (p[i].radius_m + p[j].radius_m);
-      if (dx * dx + dy * dy + dz * dz < reach * reach)
-        distance.push_back(j - i);
-    }
-  }
+  for (const auto& [i, j] : close_pairs(p))
+    distance.push_back(j - i);
   REQUIRE(distance.size() > p.size());
   std::sort(distance.begin(), distance.end());
   const double n = static_cast<double>(p.size());
