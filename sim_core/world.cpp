@@ -815,6 +815,14 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
       // asked for as the lane is listed, their misses overlap the rest of the batch's listing.
       __builtin_prefetch(&nl.coefficients[k]);
       __builtin_prefetch(&history[slot]);
+      if constexpr (kGhosts) {
+        // A ghost record was written by the other block's core after its drift: its lines
+        // come from that core's cache, the slowest of the fill's reads.
+        const PairPartition::Ghost* ghost = part.ghost.data();
+        const std::uint32_t g = gi != kNoGhost ? gi : gj;
+        __builtin_prefetch(reinterpret_cast<const char*>(ghost + g));
+        __builtin_prefetch(reinterpret_cast<const char*>(ghost + g) + 64);
+      }
       if constexpr (!Moisture::kActive) {
         // Dry: every listed pair is a lane, with no test here. The kernel's outcome for a lane
         // out of contact (a zero force and torque, its history cleared) is what skipping it
