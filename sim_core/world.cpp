@@ -1310,6 +1310,43 @@ std::size_t World::contact_count() const {
   return count;
 }
 
+namespace {
+constexpr std::uint32_t kNoParticle = ~0u;
+enum WorstKind : int {
+  kWorstIsNone = -1,
+  kWorstIsPair,
+  kWorstIsFloor,
+  kWorstIsCylinder,
+  kWorstIsBody
+};
+// The largest overlap / smaller radius so far and who has it (a pair, or a particle and a
+// surface: the floor, the cylinder, body `other`); a later one replaces it only if larger.
+struct WorstContact {
+  double fraction = 0.0;
+  int kind = kWorstIsNone;
+  std::uint32_t particle = 0, other = 0;
+  void consider(double overlap_fraction, int what, std::uint32_t p, std::uint32_t o) {
+    if (overlap_fraction > fraction) {
+      fraction = overlap_fraction;
+      kind = what;
+      particle = p;
+      other = o;
+    }
+  }
+  void merge(const WorstContact& later) {
+    if (later.kind != kWorstIsNone)
+      consider(later.fraction, later.kind, later.particle, later.other);
+  }
+};
+// What the health check found in one block.
+struct HealthScan {
+  std::uint32_t first_non_finite = kNoParticle;
+  double max_speed_m_per_s = 0.0;
+  std::uint32_t fastest_particle = 0;
+  WorstContact pairs, surfaces;
+};
+}  // namespace
+
 void World::check_health() {
   const Model& m = model_;
   const State& s = state_;
@@ -1335,17 +1372,83 @@ void World::check_health() {
     }
     return list.empty() ? std::string("none") : "particles " + list;
   };
-  for (std::size_t i = 0; i < particle_count(); ++i) {
-    if (!is_finite(s.position_m[i]) || !is_finite(s.velocity_m_per_s[i]) ||
-        !is_finite(s.angular_velocity_rad_per_s[i])) {
-      throw SimulationError("non-finite state of particle " + std::to_string(i) + " " + where() +
-                            " (its neighbours: " + neighbours_of(i) + ")" + advice());
+  // The scan, in the force pass's blocks on their threads (it runs every check interval, and on
+  // one thread the other waited for it: 0.4-0.5 % of a 2-thread step, perf), each block over
+  // its particles and the pairs whose first particle it owns. The blocks' findings are merged
+  // in block order, pairs before surfaces, keeping the first maximum as one pass over
+  // everything would: the diagnosis does not depend on the thread count.
+  const NeighborList& nl = s.neighbors;
+  const ContainerDef& box = m.scene.container;
+  const std::vector<std::uint32_t>& block_begin = partition_.block_begin;
+  const std::size_t n = particle_count();
+  const bool by_blocks =
+      block_begin.size() >= 2 && block_begin.back() == n && partition_.first_offset.size() == n + 1;
+  const std::size_t blocks = by_blocks ? block_begin.size() - 1 : 1;
+  std::vector<HealthScan> scans(blocks);
+  const auto scan_block = [&](std::size_t b) {
+    HealthScan& hs = scans[b];
+    const std::uint32_t begin = by_blocks ? block_begin[b] : 0;
+    const std::uint32_t end = by_blocks ? block_begin[b + 1] : static_cast<std::uint32_t>(n);
+    for (std::uint32_t i = begin; i < end; ++i) {
+      if (hs.first_non_finite == kNoParticle &&
+          !(is_finite(s.position_m[i]) && is_finite(s.velocity_m_per_s[i]) &&
+            is_finite(s.angular_velocity_rad_per_s[i]))) {
+        hs.first_non_finite = i;
+      }
+      const double speed = norm(s.velocity_m_per_s[i]);
+      if (speed > hs.max_speed_m_per_s) {
+        hs.max_speed_m_per_s = speed;
+        hs.fastest_particle = i;
+      }
     }
-    const double speed = norm(s.velocity_m_per_s[i]);
-    if (speed > h.max_speed_m_per_s) {
-      h.max_speed_m_per_s = speed;
-      h.fastest_particle = static_cast<std::uint32_t>(i);
+    const std::size_t k_begin = by_blocks ? partition_.first_offset[begin] : 0;
+    const std::size_t k_end = by_blocks ? partition_.first_offset[end] : nl.size();
+    for (std::size_t k = k_begin; k < k_end; ++k) {
+      const std::uint32_t i = nl.first[k], j = nl.second[k];
+      const double overlap =
+          m.radius_m[i] + m.radius_m[j] - norm(s.position_m[j] - s.position_m[i]);
+      hs.pairs.consider(overlap / std::min(m.radius_m[i], m.radius_m[j]), kWorstIsPair, i, j);
     }
+    for (std::uint32_t i = begin; i < end; ++i) {
+      const double r = m.radius_m[i];
+      if (box.has_floor)
+        hs.surfaces.consider(floor_contact(box, s.position_m[i], r).overlap_m / r, kWorstIsFloor, i,
+                             0);
+      if (box.has_cylinder) {
+        hs.surfaces.consider(cylinder_contact(box, s.position_m[i], r).overlap_m / r,
+                             kWorstIsCylinder, i, 0);
+      }
+      for (std::size_t body = 0; body < s.bodies.size(); ++body) {
+        const BodyDef& def = m.scene.bodies[body];
+        hs.surfaces.consider(
+            body_contact(def, s.bodies[body].z_m, s.position_m[i], r, 0.0).overlap_m / r,
+            kWorstIsBody, i, static_cast<std::uint32_t>(body));
+      }
+    }
+  };
+  if (blocks > 1) {
+#pragma omp parallel for num_threads(static_cast <int>(blocks)) schedule(static, 1)
+    for (std::size_t b = 0; b < blocks; ++b)
+      scan_block(b);
+  } else {
+    scan_block(0);
+  }
+  std::uint32_t non_finite = kNoParticle;
+  WorstContact worst_found;
+  for (const HealthScan& hs : scans) {
+    non_finite = std::min(non_finite, hs.first_non_finite);
+    if (hs.max_speed_m_per_s > h.max_speed_m_per_s) {
+      h.max_speed_m_per_s = hs.max_speed_m_per_s;
+      h.fastest_particle = hs.fastest_particle;
+    }
+    worst_found.merge(hs.pairs);
+  }
+  for (const HealthScan& hs : scans)
+    worst_found.merge(hs.surfaces);
+  if (non_finite != kNoParticle) {
+    throw SimulationError("non-finite state of particle " + std::to_string(non_finite) + " " +
+                          where() + " (its neighbours: " + neighbours_of(non_finite) + ")" +
+                          advice());
   }
   for (std::size_t b = 0; b < s.bodies.size(); ++b) {
     if (!std::isfinite(s.bodies[b].z_m) || !std::isfinite(s.bodies[b].velocity_z_m_per_s)) {
@@ -1353,35 +1456,25 @@ void World::check_health() {
                             advice());
     }
   }
-  const NeighborList& nl = s.neighbors;
-  for (std::size_t k = 0; k < nl.size(); ++k) {
-    const std::uint32_t i = nl.first[k], j = nl.second[k];
-    const double overlap = m.radius_m[i] + m.radius_m[j] - norm(s.position_m[j] - s.position_m[i]);
-    const double fraction = overlap / std::min(m.radius_m[i], m.radius_m[j]);
-    if (fraction > h.max_overlap_fraction) {
-      h.max_overlap_fraction = fraction;
-      h.worst_contact = "particles " + std::to_string(i) + " and " + std::to_string(j);
-    }
-  }
-  const ContainerDef& box = m.scene.container;
-  for (std::size_t i = 0; i < particle_count(); ++i) {
-    const double r = m.radius_m[i];
-    const auto consider = [&](double overlap, const std::string& what) {
-      if (overlap / r > h.max_overlap_fraction) {
-        h.max_overlap_fraction = overlap / r;
-        h.worst_contact = "particle " + std::to_string(i) + " and " + what;
-      }
-    };
-    if (box.has_floor)
-      consider(floor_contact(box, s.position_m[i], r).overlap_m, "the floor");
-    if (box.has_cylinder) {
-      consider(cylinder_contact(box, s.position_m[i], r).overlap_m, "the cylinder wall");
-    }
-    for (std::size_t b = 0; b < s.bodies.size(); ++b) {
-      const BodyDef& def = m.scene.bodies[b];
-      consider(body_contact(def, s.bodies[b].z_m, s.position_m[i], r, 0.0).overlap_m,
-               "body '" + def.name + "'");
-    }
+  h.max_overlap_fraction = worst_found.fraction;
+  switch (worst_found.kind) {
+    case kWorstIsPair:
+      h.worst_contact = "particles " + std::to_string(worst_found.particle) + " and " +
+                        std::to_string(worst_found.other);
+      break;
+    case kWorstIsFloor:
+      h.worst_contact = "particle " + std::to_string(worst_found.particle) + " and the floor";
+      break;
+    case kWorstIsCylinder:
+      h.worst_contact =
+          "particle " + std::to_string(worst_found.particle) + " and the cylinder wall";
+      break;
+    case kWorstIsBody:
+      h.worst_contact = "particle " + std::to_string(worst_found.particle) + " and body '" +
+                        m.scene.bodies[worst_found.other].name + "'";
+      break;
+    default:
+      break;
   }
   health_ = h;
   // Without any overlap left (the pair already flew apart), name the fastest particle's

@@ -64,3 +64,45 @@ TEST_CASE("scene validation names the field and the allowed range", "[health]") 
   s.damping_alpha = -1;
   CHECK_THROWS_WITH(World(s), Catch::Contains("damping_alpha") && Catch::Contains("[0, 2]"));
 }
+
+// The health check scans each thread's block of particles and pairs on its own thread and
+// merges what the blocks found in block order (World::check_health): its diagnosis must be the
+// one pass over everything would give, whatever the thread count. A row of 100 spheres 2 mm
+// apart, with two pairs overlapping by exactly the same fraction (the centres' differences are
+// powers of two, so both distances round alike), one among the first particles and one among
+// the last, in the other thread's block.
+TEST_CASE("the health check names the same worst contact on one thread and two", "[health]") {
+  const double r = 0.005;
+  const auto row = [&](int threads, bool first_pair_overlaps) {
+    SceneDef s = free_space_scene();
+    s.threads = threads;
+    for (int i = 0; i < 100; ++i)
+      s.particles.push_back(sphere({0.0625 * i, 0, 0}, r));
+    // 0.0078125 m apart: an overlap of 0.0021875 m, 43.75 % of the radius (the limit is 10 %).
+    if (first_pair_overlaps)
+      s.particles[1].position_m.x = s.particles[0].position_m.x + 0.0078125;
+    s.particles[99].position_m.x = s.particles[98].position_m.x + 0.0078125;
+    return s;
+  };
+  for (bool both : {true, false}) {
+    const std::string expected = both ? "particles 0 and 1" : "particles 98 and 99";
+    for (int threads : {1, 2}) {
+      INFO("threads " << threads << ", first pair overlapping " << both);
+      CHECK_THROWS_WITH(World(row(threads, both)),
+                        Catch::Contains(expected) && Catch::Contains("43.75 %"));
+    }
+  }
+  // Below the limit the check reports the worst contact without stopping: the same on both.
+  SceneDef slight = row(1, true);
+  slight.particles[1].position_m.x = slight.particles[0].position_m.x + 0.0096;
+  slight.particles[99].position_m.x = slight.particles[98].position_m.x + 0.00975;
+  const World one(slight);
+  slight.threads = 2;
+  const World two(slight);
+  REQUIRE(two.thread_block_begin().size() == 3);
+  CHECK(two.thread_block_begin()[1] <= 98);  // the second pair is in the second block
+  CHECK(one.last_health().worst_contact == "particles 0 and 1");
+  CHECK(two.last_health().worst_contact == one.last_health().worst_contact);
+  CHECK(two.last_health().max_overlap_fraction == one.last_health().max_overlap_fraction);
+  CHECK(one.last_health().max_overlap_fraction == Approx(0.08).epsilon(1e-9));  // 0.4 mm of 5 mm
+}
