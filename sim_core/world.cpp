@@ -1312,20 +1312,14 @@ std::size_t World::contact_count() const {
 
 namespace {
 constexpr std::uint32_t kNoParticle = ~0u;
-enum WorstKind : int {
-  kWorstIsNone = -1,
-  kWorstIsPair,
-  kWorstIsFloor,
-  kWorstIsCylinder,
-  kWorstIsBody
-};
+enum WorstKind { kWorstIsNone, kWorstIsPair, kWorstIsFloor, kWorstIsCylinder, kWorstIsBody };
 // The largest overlap / smaller radius so far and who has it (a pair, or a particle and a
 // surface: the floor, the cylinder, body `other`); a later one replaces it only if larger.
 struct WorstContact {
   double fraction = 0.0;
-  int kind = kWorstIsNone;
+  WorstKind kind = kWorstIsNone;
   std::uint32_t particle = 0, other = 0;
-  void consider(double overlap_fraction, int what, std::uint32_t p, std::uint32_t o) {
+  void consider(double overlap_fraction, WorstKind what, std::uint32_t p, std::uint32_t o) {
     if (overlap_fraction > fraction) {
       fraction = overlap_fraction;
       kind = what;
@@ -1333,9 +1327,9 @@ struct WorstContact {
       other = o;
     }
   }
+  // An empty `later` (fraction 0) never replaces anything.
   void merge(const WorstContact& later) {
-    if (later.kind != kWorstIsNone)
-      consider(later.fraction, later.kind, later.particle, later.other);
+    consider(later.fraction, later.kind, later.particle, later.other);
   }
 };
 // What the health check found in one block.
@@ -1379,16 +1373,13 @@ void World::check_health() {
   // everything would: the diagnosis does not depend on the thread count.
   const NeighborList& nl = s.neighbors;
   const ContainerDef& box = m.scene.container;
+  // Every list build splits the pairs (prepare_pair_pass), so the split matches the list.
   const std::vector<std::uint32_t>& block_begin = partition_.block_begin;
-  const std::size_t n = particle_count();
-  const bool by_blocks =
-      block_begin.size() >= 2 && block_begin.back() == n && partition_.first_offset.size() == n + 1;
-  const std::size_t blocks = by_blocks ? block_begin.size() - 1 : 1;
+  const std::size_t blocks = block_begin.size() - 1;
   std::vector<HealthScan> scans(blocks);
   const auto scan_block = [&](std::size_t b) {
     HealthScan& hs = scans[b];
-    const std::uint32_t begin = by_blocks ? block_begin[b] : 0;
-    const std::uint32_t end = by_blocks ? block_begin[b + 1] : static_cast<std::uint32_t>(n);
+    const std::uint32_t begin = block_begin[b], end = block_begin[b + 1];
     for (std::uint32_t i = begin; i < end; ++i) {
       if (hs.first_non_finite == kNoParticle &&
           !(is_finite(s.position_m[i]) && is_finite(s.velocity_m_per_s[i]) &&
@@ -1401,9 +1392,7 @@ void World::check_health() {
         hs.fastest_particle = i;
       }
     }
-    const std::size_t k_begin = by_blocks ? partition_.first_offset[begin] : 0;
-    const std::size_t k_end = by_blocks ? partition_.first_offset[end] : nl.size();
-    for (std::size_t k = k_begin; k < k_end; ++k) {
+    for (std::uint32_t k = partition_.first_offset[begin]; k < partition_.first_offset[end]; ++k) {
       const std::uint32_t i = nl.first[k], j = nl.second[k];
       const double overlap =
           m.radius_m[i] + m.radius_m[j] - norm(s.position_m[j] - s.position_m[i]);
@@ -1473,7 +1462,7 @@ void World::check_health() {
       h.worst_contact = "particle " + std::to_string(worst_found.particle) + " and body '" +
                         m.scene.bodies[worst_found.other].name + "'";
       break;
-    default:
+    case kWorstIsNone:  // nothing overlaps
       break;
   }
   health_ = h;

@@ -67,7 +67,7 @@ TEST_CASE("scene validation names the field and the allowed range", "[health]") 
 
 // The health check scans each thread's block of particles and pairs on its own thread and
 // merges what the blocks found in block order (World::check_health): its diagnosis must be the
-// one pass over everything would give, whatever the thread count. A row of 100 spheres 2 mm
+// one pass over everything would give, whatever the thread count. A row of 100 spheres 62.5 mm
 // apart, with two pairs overlapping by exactly the same fraction (the centres' differences are
 // powers of two, so both distances round alike), one among the first particles and one among
 // the last, in the other thread's block.
