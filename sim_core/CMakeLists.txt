@@ -6,6 +6,7 @@ add_library(wetbase_sim_core
   rigid_bodies.cpp
   time_step.cpp
   world.cpp
+  load_balance.cpp
   checkpoint.cpp
   generate.cpp
   named_scenes.cpp

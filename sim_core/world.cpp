@@ -16,6 +16,7 @@
 #include "sim_core/contact_batch.hpp"
 #include "sim_core/contact_hertz_mindlin.hpp"
 #include "sim_core/kernel_clones.hpp"
+#include "sim_core/load_balance.hpp"
 #include "sim_core/rigid_bodies.hpp"
 #include "sim_core/walls.hpp"
 
@@ -627,10 +628,13 @@ void World::set_thread_cost_rates(std::vector<double> rate_per_particle) {
 }
 
 namespace {
-// A window long enough that a block's busy time is well above the clock's and the scheduler's
-// noise (about 1 s of work on the report bed), and a threshold that leaves the split alone for
-// noise (1.01 re-split for it) but not for a lasting imbalance of a few per cent: 1.02 ran the
-// benches 1.5 % faster than 1.05, 21 of 26 alternating pairs (docs/performance.md).
+// A window long enough that a block's time per unit of work is well above the clock's and the
+// scheduler's noise (about 1 s of work on the report bed), and a threshold that leaves the
+// split alone for noise (1.01 re-split for it) but not for a lasting imbalance of a few per
+// cent: 1.02 ran the benches 1.5 % faster than 1.05, 21 of 26 alternating pairs
+// (docs/performance.md). Each block's rate is the median of its steps', not the window's sum:
+// the VM preempts a thread for milliseconds a few times a second, and one such step in one
+// block moved the sum by about 1 %, and with it the split.
 constexpr std::uint64_t kRebalanceWindowSteps = 1000;
 constexpr double kRebalanceThreshold = 1.02;
 }  // namespace
@@ -640,30 +644,24 @@ void World::rebalance_blocks() {
   const std::size_t blocks = p.busy.size();
   if (blocks < 2)
     return;
-  for (std::size_t b = 0; b < blocks; ++b)
-    p.modeled_work[b] += p.modeled_cost[b];
+  for (std::size_t b = 0; b < blocks; ++b) {
+    if (p.modeled_cost[b] > 0.0 && p.busy[b].seconds > 0.0)
+      p.seconds_per_cost[b].push_back(p.busy[b].seconds / p.modeled_cost[b]);
+    p.busy[b].seconds = 0.0;
+  }
   if (++p.steps_timed < kRebalanceWindowSteps)
     return;
-  double busy_total = 0.0, busy_max = 0.0, modeled_total = 0.0;
-  for (std::size_t b = 0; b < blocks; ++b) {
-    busy_total += p.busy[b].seconds;
-    busy_max = std::max(busy_max, p.busy[b].seconds);
-    modeled_total += p.modeled_work[b];
-  }
-  const double busy_mean = busy_total / static_cast<double>(blocks);
-  if (!(busy_max > kRebalanceThreshold * busy_mean) || !(modeled_total > 0.0)) {
+  const std::optional<std::vector<double>> correction = rebalance_corrections(
+      p.seconds_per_cost, p.modeled_cost, kRebalanceThreshold, kRebalanceWindowSteps / 2);
+  if (!correction) {
     p.reset_balance_window(blocks);
     return;
   }
-  // Each block's particles cost, per unit of the model, what its busy time says relative to
-  // all blocks': scale their rates by that, so that the next split balances measured time.
+  // Each block's particles cost, per unit of the model, what its rate says relative to all
+  // blocks': scale their rates by that, so that the next split balances measured time.
   for (std::size_t b = 0; b < blocks; ++b) {
-    if (!(p.modeled_work[b] > 0.0) || !(p.busy[b].seconds > 0.0))
-      continue;
-    const double correction =
-        (p.busy[b].seconds / p.modeled_work[b]) / (busy_total / modeled_total);
     for (std::uint32_t i = p.block_begin[b]; i < p.block_begin[b + 1]; ++i)
-      p.cost_rate[i] *= correction;
+      p.cost_rate[i] *= (*correction)[b];
   }
   ++p.rebalances;
   partition_pairs();

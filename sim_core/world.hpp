@@ -216,8 +216,10 @@ class World {
   // Each particle's share of the active skin and its displacement limit, from its speed, at a
   // filtering.
   void choose_active_skins();
-  // Every kRebalanceWindowSteps steps on several threads: when the blocks' busy times differ
-  // by more than kRebalanceThreshold, corrects the cost rates by them and splits again.
+  // Each step on several threads, records each block's busy time per unit of modeled work;
+  // every kRebalanceWindowSteps steps, when the blocks' median rates predict a step more than
+  // kRebalanceThreshold over the mean (rebalance_corrections), corrects the cost rates by them
+  // and splits again.
   void rebalance_blocks();
   // Makes `law` the scene's, with what it leaves to the particles filled in, and derives its
   // range and speed bound (constructor and set_moisture).
@@ -296,17 +298,20 @@ class World {
     std::vector<double> cost_rate;
     std::vector<double> modeled_cost;  // per block, at the split
     // The balancer's window, which list builds do not interrupt: per block, the seconds its
-    // passes took and the modeled cost of the splits it had, summed over the window's steps.
+    // passes took in this step, and for every step of the window that time per unit of the
+    // modeled cost of the split the step ran with.
     struct alignas(64) BusyTime {
       double seconds = 0.0;
     };
     std::vector<BusyTime> busy;
-    std::vector<double> modeled_work;
+    std::vector<std::vector<double>> seconds_per_cost;
     std::uint64_t steps_timed = 0;
     std::uint64_t rebalances = 0;
     void reset_balance_window(std::size_t blocks) {
       busy.assign(blocks, {});
-      modeled_work.assign(blocks, 0.0);
+      seconds_per_cost.resize(blocks);
+      for (auto& samples : seconds_per_cost)
+        samples.clear();
       steps_timed = 0;
     }
   };

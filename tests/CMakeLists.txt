@@ -8,6 +8,7 @@ add_executable(wetbase_tests
   sim_core/test_geometry.cpp
   sim_core/test_determinism.cpp
   sim_core/test_health.cpp
+  sim_core/test_load_balance.cpp
   sim_core/test_procedures.cpp
   sim_core/test_liquid_bridge.cpp
   sim_core/test_soil_water.cpp
