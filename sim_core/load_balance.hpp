@@ -1,10 +1,23 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
 namespace wetbase::sim {
+
+// A window long enough that a block's time per unit of work is well above the clock's and the
+// scheduler's noise (about 1 s of work on the report bed), and a threshold that leaves the
+// split alone for noise (1.01 re-split for it) but not for a lasting imbalance of a few per
+// cent: 1.02 ran the benches 1.5 % faster than 1.05, 21 of 26 alternating pairs
+// (docs/performance.md). Each block's rate is the median of its steps', not the window's sum:
+// the VM preempts a thread for milliseconds a few times a second, and one such step in one
+// block moved the sum by about 1 %, and with it the split.
+constexpr std::uint64_t kRebalanceWindowSteps = 1000;
+constexpr double kRebalanceThreshold = 1.02;
+// A block timed in fewer of the window's steps than this is not judged.
+constexpr std::size_t kRebalanceMinSamples = kRebalanceWindowSteps / 2;
 
 // The thread balancer's judgement over one timing window (World::rebalance_blocks).
 // seconds_per_cost[b] holds, for each timed step, block b's busy seconds divided by its modeled

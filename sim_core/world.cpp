@@ -627,18 +627,6 @@ void World::set_thread_cost_rates(std::vector<double> rate_per_particle) {
   partition_.reset_balance_window(partition_.busy.size());
 }
 
-namespace {
-// A window long enough that a block's time per unit of work is well above the clock's and the
-// scheduler's noise (about 1 s of work on the report bed), and a threshold that leaves the
-// split alone for noise (1.01 re-split for it) but not for a lasting imbalance of a few per
-// cent: 1.02 ran the benches 1.5 % faster than 1.05, 21 of 26 alternating pairs
-// (docs/performance.md). Each block's rate is the median of its steps', not the window's sum:
-// the VM preempts a thread for milliseconds a few times a second, and one such step in one
-// block moved the sum by about 1 %, and with it the split.
-constexpr std::uint64_t kRebalanceWindowSteps = 1000;
-constexpr double kRebalanceThreshold = 1.02;
-}  // namespace
-
 void World::rebalance_blocks() {
   PairPartition& p = partition_;
   const std::size_t blocks = p.busy.size();
@@ -652,7 +640,7 @@ void World::rebalance_blocks() {
   if (++p.steps_timed < kRebalanceWindowSteps)
     return;
   const std::optional<std::vector<double>> correction = rebalance_corrections(
-      p.seconds_per_cost, p.modeled_cost, kRebalanceThreshold, kRebalanceWindowSteps / 2);
+      p.seconds_per_cost, p.modeled_cost, kRebalanceThreshold, kRebalanceMinSamples);
   if (!correction) {
     p.reset_balance_window(blocks);
     return;
@@ -1378,6 +1366,12 @@ void World::check_health() {
   const auto scan_block = [&](std::size_t b) {
     HealthScan& hs = scans[b];
     const std::uint32_t begin = block_begin[b], end = block_begin[b + 1];
+    for (std::uint32_t k = partition_.first_offset[begin]; k < partition_.first_offset[end]; ++k) {
+      const std::uint32_t i = nl.first[k], j = nl.second[k];
+      const double overlap =
+          m.radius_m[i] + m.radius_m[j] - norm(s.position_m[j] - s.position_m[i]);
+      hs.pairs.consider(overlap / std::min(m.radius_m[i], m.radius_m[j]), kWorstIsPair, i, j);
+    }
     for (std::uint32_t i = begin; i < end; ++i) {
       if (hs.first_non_finite == kNoParticle &&
           !(is_finite(s.position_m[i]) && is_finite(s.velocity_m_per_s[i]) &&
@@ -1389,14 +1383,6 @@ void World::check_health() {
         hs.max_speed_m_per_s = speed;
         hs.fastest_particle = i;
       }
-    }
-    for (std::uint32_t k = partition_.first_offset[begin]; k < partition_.first_offset[end]; ++k) {
-      const std::uint32_t i = nl.first[k], j = nl.second[k];
-      const double overlap =
-          m.radius_m[i] + m.radius_m[j] - norm(s.position_m[j] - s.position_m[i]);
-      hs.pairs.consider(overlap / std::min(m.radius_m[i], m.radius_m[j]), kWorstIsPair, i, j);
-    }
-    for (std::uint32_t i = begin; i < end; ++i) {
       const double r = m.radius_m[i];
       if (box.has_floor)
         hs.surfaces.consider(floor_contact(box, s.position_m[i], r).overlap_m / r, kWorstIsFloor, i,

@@ -5,11 +5,15 @@
 
 #include "sim_core/load_balance.hpp"
 
+using wetbase::sim::kRebalanceMinSamples;
+using wetbase::sim::kRebalanceThreshold;
+using wetbase::sim::kRebalanceWindowSteps;
 using wetbase::sim::rebalance_corrections;
 
 namespace {
-constexpr std::size_t kWindow = 1000;
-constexpr double kThreshold = 1.02;  // World's
+// The balancer's own window and threshold, as World uses them.
+constexpr std::size_t kWindow = kRebalanceWindowSteps;
+constexpr double kThreshold = kRebalanceThreshold;
 
 // A window of steady steps of `step_s` per unit of modeled cost, alternating +-1.5 % (the
 // spread of a dense-bed step on this VM from one step to the next).
@@ -34,7 +38,8 @@ TEST_CASE("a few preempted steps do not move the threads' split", "[balance]") {
     samples[0][k] = 3.4e-3;
   const double by_mean = mean(samples[0]) / (0.5 * (mean(samples[0]) + mean(samples[1])));
   REQUIRE(by_mean > kThreshold);  // what the window's sums said
-  CHECK_FALSE(rebalance_corrections(samples, {1.0, 1.0}, kThreshold, kWindow / 2).has_value());
+  CHECK_FALSE(
+      rebalance_corrections(samples, {1.0, 1.0}, kThreshold, kRebalanceMinSamples).has_value());
 }
 
 TEST_CASE("a lasting imbalance scales each block's cost rate by its measured rate", "[balance]") {
@@ -42,7 +47,8 @@ TEST_CASE("a lasting imbalance scales each block's cost rate by its measured rat
   // each block's median rate over their mean, 345/335 and 325/335 (the medians of the
   // alternating samples are their upper values, the same factor for both, which cancels).
   std::vector<std::vector<double>> samples{steady(345e-6), steady(325e-6)};
-  const auto correction = rebalance_corrections(samples, {1.0, 1.0}, kThreshold, kWindow / 2);
+  const auto correction =
+      rebalance_corrections(samples, {1.0, 1.0}, kThreshold, kRebalanceMinSamples);
   REQUIRE(correction.has_value());
   REQUIRE(correction->size() == 2);
   CHECK((*correction)[0] == Approx(345.0 / 335.0).epsilon(1e-12));
@@ -54,11 +60,13 @@ TEST_CASE("the balancer weighs each block's rate by its modeled cost", "[balance
   // is 1.5 % over the mean of 340 and 330 us, within the threshold, so the split stays. Were
   // the rates compared unweighted (170 against 330 us per unit) it would move.
   std::vector<std::vector<double>> samples{steady(170e-6), steady(330e-6)};
-  CHECK_FALSE(rebalance_corrections(samples, {2.0, 1.0}, kThreshold, kWindow / 2).has_value());
+  CHECK_FALSE(
+      rebalance_corrections(samples, {2.0, 1.0}, kThreshold, kRebalanceMinSamples).has_value());
   // At 360 us predicted (2 x 180) it is 4.3 % over the mean of 360 and 330: re-split, with the
   // cost-weighted mean rate (360 + 330) / 3 per unit.
   samples = {steady(180e-6), steady(330e-6)};
-  const auto correction = rebalance_corrections(samples, {2.0, 1.0}, kThreshold, kWindow / 2);
+  const auto correction =
+      rebalance_corrections(samples, {2.0, 1.0}, kThreshold, kRebalanceMinSamples);
   REQUIRE(correction.has_value());
   CHECK((*correction)[0] == Approx(180.0 / 230.0).epsilon(1e-12));
   CHECK((*correction)[1] == Approx(330.0 / 230.0).epsilon(1e-12));
@@ -66,8 +74,9 @@ TEST_CASE("the balancer weighs each block's rate by its modeled cost", "[balance
 
 TEST_CASE("a window with too few timed steps leaves the split alone", "[balance]") {
   std::vector<std::vector<double>> samples{steady(345e-6), steady(325e-6)};
-  samples[1].resize(kWindow / 2 - 1);  // block 1 was timed in fewer than half the steps
-  CHECK_FALSE(rebalance_corrections(samples, {1.0, 1.0}, kThreshold, kWindow / 2).has_value());
+  samples[1].resize(kRebalanceMinSamples - 1);  // block 1 was timed in fewer than half the steps
+  CHECK_FALSE(
+      rebalance_corrections(samples, {1.0, 1.0}, kThreshold, kRebalanceMinSamples).has_value());
   samples = {steady(345e-6)};  // one block: nothing to balance
-  CHECK_FALSE(rebalance_corrections(samples, {1.0}, kThreshold, kWindow / 2).has_value());
+  CHECK_FALSE(rebalance_corrections(samples, {1.0}, kThreshold, kRebalanceMinSamples).has_value());
 }
