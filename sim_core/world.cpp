@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
+#include <limits>
 #include <type_traits>
 
 #include <omp.h>
@@ -408,8 +409,49 @@ void World::prepare_pair_pass() {
     else
       state_.cylinder_tangential_overlap_m[i] = Vec3{};
   }
+  list_near_bodies(false);
 
   partition_pairs();
+}
+
+namespace {
+// Each block's range of a list of particles in ascending order (PairPartition::NearWall).
+template <class NearList>
+void split_near_list(NearList& near, const std::vector<std::uint32_t>& block_begin) {
+  near.begin.resize(block_begin.size());
+  for (std::size_t b = 0; b < block_begin.size(); ++b) {
+    near.begin[b] = static_cast<std::uint32_t>(
+        std::lower_bound(near.particles.begin(), near.particles.end(), block_begin[b]) -
+        near.particles.begin());
+  }
+}
+}  // namespace
+
+void World::list_near_bodies(bool split) {
+  const Model& m = model_;
+  State& s = state_;
+  PairPartition& p = partition_;
+  const std::size_t n = m.radius_m.size();
+  const std::vector<Vec3>& x =
+      s.neighbors.position_at_build_m.size() == n ? s.neighbors.position_at_build_m : s.position_m;
+  double lowest_z_m = std::numeric_limits<double>::infinity();
+  for (const BodyState& bs : s.bodies)
+    lowest_z_m = std::min(lowest_z_m, bs.z_m);
+  p.near_bodies_z_m = lowest_z_m;
+  p.near_bodies.particles.clear();
+  if (!s.bodies.empty()) {
+    for (std::size_t i = 0; i < n; ++i) {
+      // Written so that a non-finite position is listed, and the force pass meets it.
+      if (!(x[i].z + m.radius_m[i] + m.skin_m < lowest_z_m)) {
+        p.near_bodies.particles.push_back(static_cast<std::uint32_t>(i));
+      } else {
+        for (std::vector<Vec3>& history : s.body_tangential_overlap_m)
+          history[i] = Vec3{};
+      }
+    }
+  }
+  if (split)
+    split_near_list(p.near_bodies, p.block_begin);
 }
 
 void World::partition_pairs() {
@@ -528,14 +570,8 @@ void World::partition_pairs() {
   }
   for (std::size_t b = 0; b < blocks; ++b)
     pack_ghosts(b);
-  for (PairPartition::NearWall* near : {&p.near_floor, &p.near_cylinder}) {
-    near->begin.resize(blocks + 1);
-    for (std::size_t b = 0; b <= blocks; ++b) {
-      near->begin[b] = static_cast<std::uint32_t>(
-          std::lower_bound(near->particles.begin(), near->particles.end(), p.block_begin[b]) -
-          near->particles.begin());
-    }
-  }
+  for (PairPartition::NearWall* near : {&p.near_floor, &p.near_cylinder, &p.near_bodies})
+    split_near_list(*near, p.block_begin);
   p.active_pairs.resize(blocks);
   p.active_outgoing.resize(blocks);
   p.active_incoming.resize(blocks);
@@ -853,8 +889,8 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   // Container and body contacts of the second phase's block b, added after the particles'
   // pairs (floor, cylinder, then bodies, for each particle), in batches of the same kernel; the
   // history slots belong to the particle. The floor's and the cylinder's are those of the
-  // particles near each (PairPartition::near_floor, near_cylinder); every particle is tested
-  // against the bodies.
+  // particles near each (PairPartition::near_floor, near_cylinder), the bodies' those of the
+  // particles that may reach one (near_bodies).
   const auto add_surface_contacts = [&](std::size_t block, ContactBatch& batch) {
     // The particles near a wall lie scattered through the arrays, and their wall coefficients
     // and histories were where this pass waited most (perf): their lines are asked for this
@@ -941,13 +977,15 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
                   cylinder_lanes_batch(batch, begin, end, box);
                 });
     }
-    const std::uint32_t end = body_count > 0 ? part.block_begin[block + 1] : 0;
-    for (std::uint32_t i = part.block_begin[block]; i < end; ++i) {
+    const std::uint32_t near_end = part.near_bodies.begin[block + 1];
+    for (std::uint32_t k = part.near_bodies.begin[block]; k < near_end; ++k) {
+      const std::uint32_t i = part.near_bodies.particles[k];
       const double r = m.radius_m[i];
       for (std::size_t b = 0; b < body_count; ++b) {
         const BodyDef& def = m.scene.bodies[b];
         const BodyState& bs = s.bodies[b];
-        // Most particles lie below the body: no call (body_contact's own first test, inline).
+        // Most listed particles lie below the body (the listing is for the lowest): no call
+        // (body_contact's own first test, inline).
         const SurfaceContact sc = below_body(bs.z_m, x[i], r, 0.0)
                                       ? SurfaceContact{}
                                       : body_contact(def, bs.z_m, x[i], r, 0.0);
@@ -1005,6 +1043,12 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     for (std::uint32_t i = part.block_begin[b]; i < part.block_begin[b + 1]; ++i)
       part.position_at_filter_m[i] = x[i];
   };
+  for (const BodyState& bs : s.bodies) {
+    if (bs.z_m < part.near_bodies_z_m - 0.5 * m.skin_m) {
+      list_near_bodies(true);
+      break;
+    }
+  }
   const bool filter = part.filter_pending;
   part.filters += filter ? 1 : 0;
   if (filter)

@@ -211,6 +211,9 @@ class World {
   // times the measured cost rates; the neighbour list must hold every pair's history (as it
   // does between steps).
   void partition_pairs();
+  // Lists the particles that may touch a body (PairPartition::near_bodies) from the bodies'
+  // present heights; with split, also each block's range of them (a split does that itself).
+  void list_near_bodies(bool split);
   // Copies block's ghost particles from the state (after its drift, and at every split).
   void pack_ghosts(std::size_t block);
   // Each particle's share of the active skin and its displacement limit, from its speed, at a
@@ -247,6 +250,15 @@ class World {
       std::vector<std::uint32_t> begin;
     };
     NearWall near_floor, near_cylinder;
+    // Particles that may touch a body before the bodies are listed again (near_bodies): those
+    // whose top came within a skin of near_bodies_z_m, the lowest body's lowest point (a disc's
+    // bottom face, the cone-rod's tip) when they were listed, from where the neighbour list was
+    // built. A particle moves less than half a skin from there before the next build, so the
+    // listing holds while no body has gone more than half a skin below near_bodies_z_m; the
+    // force pass lists them again when one has. The others lie below every body and are not
+    // visited: their body histories were cleared at the listing, as a visit would clear them.
+    NearWall near_bodies;
+    double near_bodies_z_m = 0.0;
     std::vector<std::uint8_t> walls_near;
     std::vector<std::uint32_t> first_offset;  // pairs of first particle i: [i], [i + 1])
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> incoming;  // (pair, slot)

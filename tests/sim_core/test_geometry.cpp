@@ -105,3 +105,66 @@ TEST_CASE("a body falls freely, then carries its load history", "[geometry][bodi
   CHECK(body_load_N(w.model().scene.bodies[0], 0.01) == Approx(75.0));
   CHECK(body_load_N(w.model().scene.bodies[0], 0.05) == 0.0);
 }
+
+TEST_CASE("a body meets the particles below it however it comes down", "[geometry][bodies]") {
+  // The force pass visits only the particles listed as near the lowest body, and lists them
+  // again when a body has gone half a skin below where they were listed. Three granite spheres
+  // (r = 5 mm, tops at 0, -0.4 and -0.8 mm: several skins of 0.25 mm apart) lie apart in free
+  // space under a held steel disc, first parked 10 m up (nothing is listed). Each sphere's only
+  // force is the disc's, so each must feel it from the step the disc's face passes its top.
+  const double r = 0.005;
+  const double tops_m[] = {0.0, -0.0004, -0.0008};
+  SceneDef s = free_space_scene();
+  s.particles = {sphere({0, 0, tops_m[0] - r}, r), sphere({0.02, 0, tops_m[1] - r}, r),
+                 sphere({-0.02, 0, tops_m[2] - r}, r)};
+  BodyDef disc;
+  disc.name = "disc";
+  disc.outer_radius_m = 0.05;
+  disc.thickness_m = 0.01;
+  disc.mass_kg = 1.0;
+  disc.reference_z_m = 10.0;
+  disc.held = true;
+  s.bodies = {disc};
+  s.time_step_s = 1e-6;
+  World w(s);
+  w.run_steps(10);
+  REQUIRE(w.state().bodies[0].contact_force_z_N == 0.0);
+
+  SECTION("put down onto the top sphere") {
+    // As a procedure places a plate: the disc moves 10 m in one assignment, overlapping the
+    // top sphere by d. The spheres are at rest, so the next step's force is k_n d^1.5 (Hertz,
+    // no dashpot term), k_n = 4/3 sqrt(r) E_eff for a sphere on a flat face.
+    const double d = 1e-5;
+    w.mutable_state().bodies[0].z_m = tops_m[0] - d;
+    w.step();
+    const double k_n =
+        4.0 / 3.0 * std::sqrt(r) * mix_materials(kGranite, kSteel).effective_youngs_modulus_Pa;
+    // 1e-6: in the step the sphere moves by F dt^2 / 2m, 1e-7 of d, before the force.
+    CHECK(w.state().bodies[0].contact_force_z_N == Approx(k_n * std::pow(d, 1.5)).epsilon(1e-6));
+    CHECK(w.state().force_N[0].z < 0.0);
+    CHECK(w.state().force_N[1].z == 0.0);  // the others lie below the face
+    CHECK(w.state().force_N[2].z == 0.0);
+  }
+  SECTION("lowered at 1 m/s") {
+    // 1 um a step from 2 mm above the top: the face passes top k at step (z0 - top_k) / 1 um
+    // of the descent, after the list has gone stale several times.
+    const double z0 = 0.002, speed = 1.0;
+    w.mutable_state().bodies[0].z_m = z0;
+    w.mutable_state().bodies[0].velocity_z_m_per_s = -speed;
+    int first_touch[3] = {-1, -1, -1};
+    for (int k = 1; k <= 3000; ++k) {
+      w.step();
+      for (int i = 0; i < 3; ++i) {
+        if (first_touch[i] < 0 && w.state().force_N[i].z < 0.0)
+          first_touch[i] = k;
+      }
+    }
+    for (int i = 0; i < 3; ++i) {
+      INFO("sphere " << i);
+      const double expected_step = (z0 - tops_m[i]) / (speed * s.time_step_s);
+      // One step either way: the face and the top coincide at a step boundary, and their
+      // positions carry round-off of 1e-16 m against a 1e-6 m step.
+      CHECK(std::abs(first_touch[i] - expected_step) <= 1.0);
+    }
+  }
+}
