@@ -409,7 +409,7 @@ void World::prepare_pair_pass() {
     else
       state_.cylinder_tangential_overlap_m[i] = Vec3{};
   }
-  list_near_bodies(false);
+  list_near_bodies();
 
   partition_pairs();
 }
@@ -427,7 +427,7 @@ void split_near_list(NearList& near, const std::vector<std::uint32_t>& block_beg
 }
 }  // namespace
 
-void World::list_near_bodies(bool split) {
+void World::list_near_bodies() {
   const Model& m = model_;
   State& s = state_;
   PairPartition& p = partition_;
@@ -450,8 +450,6 @@ void World::list_near_bodies(bool split) {
       }
     }
   }
-  if (split)
-    split_near_list(p.near_bodies, p.block_begin);
 }
 
 void World::partition_pairs() {
@@ -1045,7 +1043,8 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   };
   for (const BodyState& bs : s.bodies) {
     if (bs.z_m < part.near_bodies_z_m - 0.5 * m.skin_m) {
-      list_near_bodies(true);
+      list_near_bodies();
+      split_near_list(part.near_bodies, part.block_begin);
       break;
     }
   }

@@ -212,8 +212,8 @@ class World {
   // does between steps).
   void partition_pairs();
   // Lists the particles that may touch a body (PairPartition::near_bodies) from the bodies'
-  // present heights; with split, also each block's range of them (a split does that itself).
-  void list_near_bodies(bool split);
+  // present heights; each block's range of them is the split's to set (split_near_list).
+  void list_near_bodies();
   // Copies block's ghost particles from the state (after its drift, and at every split).
   void pack_ghosts(std::size_t block);
   // Each particle's share of the active skin and its displacement limit, from its speed, at a
