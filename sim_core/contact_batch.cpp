@@ -806,7 +806,15 @@ void hertz_mindlin_batch(ContactBatch& b, std::size_t count, double friction, do
   // runs vectorised over them alone.
   thread_local ContactBatch packed;
   pack_law_lanes(packed, b, lanes, near);
-  hertz_mindlin_exact(packed, near, friction, dt_s, rotate_history, near_limit);
+  // Rounded up to whole vectors of eight lanes (the AVX-512 clone's width, two of the AVX2
+  // clone's), so that the exact law has no tail loop: with about 12 such lanes in a batch, the
+  // tails of four lanes and fewer took 28 % of the exact pass's samples in the lwd-cycle scene,
+  // lane by lane. The padding lanes are gaps (overlap 0) holding an earlier batch's finite
+  // inputs; their outputs are never read back.
+  const std::size_t whole = (near + 7) / 8 * 8;
+  for (std::size_t k = near; k < whole; ++k)
+    packed.overlap_m[k] = 0.0;
+  hertz_mindlin_exact(packed, whole, friction, dt_s, rotate_history, near_limit);
   unpack_law_lanes(b, packed, lanes, near);
 }
 
