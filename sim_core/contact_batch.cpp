@@ -733,6 +733,9 @@ void pack_law_lanes(ContactBatch& packed, const ContactBatch& b, const unsigned*
                     std::size_t count) {
   for (std::size_t k = 0; k < count; ++k) {
     const unsigned l = lanes[k];
+    // Unrolled, so that each field is a load and a store at fixed offsets: GCC unrolls the
+    // twelve outputs below by itself but kept this as a loop over the table of members.
+#pragma GCC unroll 18
     for (const LaneArray field : kLawInputs)
       (packed.*field)[k] = (b.*field)[l];
   }
