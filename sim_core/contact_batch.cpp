@@ -704,9 +704,14 @@ void hertz_mindlin_sticking(ContactBatch& b, std::size_t count, double friction,
   }
 }
 
-// Above this share of near-limit lanes (2 in 5) a batch costs less evaluated exactly at once.
+// Above this share of near-limit lanes a batch costs less evaluated exactly at once: 2 in 5
+// with AVX2, 1 in 10 where the clones run AVX-512, whose square roots and divisions cost the
+// exact law less against the sticking pass and its packing (docs/performance.md, "The exact
+// pass without tails"; on AVX2 the lower share made the dense bed 3 % slower).
 [[gnu::always_inline]] inline bool mostly_near(std::size_t near, std::size_t count) {
-  return 5 * near > 2 * count;
+  static const bool avx512 = kernels_run_avx512();
+  const std::size_t share_numerator = avx512 ? 1 : 2, share_denominator = avx512 ? 10 : 5;
+  return share_denominator * near > share_numerator * count;
 }
 
 // What hertz_mindlin_exact reads and what it writes, for moving lanes between batches.

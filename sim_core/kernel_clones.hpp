@@ -9,8 +9,19 @@
     !defined(__SANITIZE_ADDRESS__)
 #define WETBASE_KERNEL_CLONES \
   __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+namespace wetbase::sim {
+// Whether the clones run at x86-64-v4 (AVX-512) here: the test their resolver makes.
+inline bool kernels_run_avx512() {
+  return __builtin_cpu_supports("x86-64-v4");
+}
+}  // namespace wetbase::sim
 #else
 #define WETBASE_KERNEL_CLONES
+namespace wetbase::sim {
+inline bool kernels_run_avx512() {
+  return false;
+}
+}  // namespace wetbase::sim
 #endif
 
 // Hand-written x86 paths, intrinsics in functions compiled for AVX2 (WETBASE_AVX2) or AVX-512
