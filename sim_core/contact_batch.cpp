@@ -707,7 +707,8 @@ void hertz_mindlin_sticking(ContactBatch& b, std::size_t count, double friction,
 // Above this share of near-limit lanes a batch costs less evaluated exactly at once: 2 in 5
 // with AVX2, 1 in 10 where the clones run AVX-512, whose square roots and divisions cost the
 // exact law less against the sticking pass and its packing (docs/performance.md, "The exact
-// pass without tails"; on AVX2 the lower share made the dense bed 3 % slower).
+// law over whole vectors"; on AVX2, measured by a build of its clone on the AMD VM, 1 in 10
+// made the dense bed 3 % slower in one sweep and no share stood out in another).
 [[gnu::always_inline]] inline bool mostly_near(std::size_t near, std::size_t count) {
   static const bool avx512 = kernels_run_avx512();
   const std::size_t share_numerator = avx512 ? 1 : 2, share_denominator = avx512 ? 10 : 5;
