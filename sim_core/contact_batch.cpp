@@ -597,6 +597,54 @@ struct LaneLaw {
           rotate ? qz * scale : hz};
 }
 
+// lane_law over a batch, stored lane by lane: the law's passes first run this loop, whose square
+// roots are independent from lane to lane, then their own, so that out-of-order execution
+// overlaps the lanes' chains of square roots and divisions instead of waiting on each in turn
+// (docs/performance.md, "The law's chains in loops of their own"). The same arithmetic, so the
+// same bits.
+struct LaneLaws {
+  alignas(64) double normal_force[ContactBatch::kCapacity];
+  alignas(64) double max_tangential[ContactBatch::kCapacity];
+  alignas(64) double spring[ContactBatch::kCapacity];
+  alignas(64) double damper[ContactBatch::kCapacity];
+  alignas(64) double tvx[ContactBatch::kCapacity];
+  alignas(64) double tvy[ContactBatch::kCapacity];
+  alignas(64) double tvz[ContactBatch::kCapacity];
+  alignas(64) double ox[ContactBatch::kCapacity];
+  alignas(64) double oy[ContactBatch::kCapacity];
+  alignas(64) double oz[ContactBatch::kCapacity];
+
+  [[gnu::always_inline]] void fill(const ContactBatch& b, std::size_t count, double friction,
+                                   double dt_s, bool rotate_history) {
+    for (std::size_t l = 0; l < count; ++l) {
+      const LaneLaw law = lane_law(b, l, friction, dt_s, rotate_history);
+      normal_force[l] = law.normal_force;
+      max_tangential[l] = law.max_tangential;
+      spring[l] = law.spring;
+      damper[l] = law.damper;
+      tvx[l] = law.tvx;
+      tvy[l] = law.tvy;
+      tvz[l] = law.tvz;
+      ox[l] = law.ox;
+      oy[l] = law.oy;
+      oz[l] = law.oz;
+    }
+  }
+  [[gnu::always_inline]] LaneLaw operator()(const ContactBatch& b, std::size_t l) const {
+    return {b.overlap_m[l] > 0.0,
+            normal_force[l],
+            max_tangential[l],
+            spring[l],
+            damper[l],
+            tvx[l],
+            tvy[l],
+            tvz[l],
+            ox[l],
+            oy[l],
+            oz[l]};
+  }
+};
+
 // Force on j and the torques about each centre: F = F_n n + F_t, T_i = l_i x (-F_t),
 // T_j = l_j x F_t. A gap (or exact touching) carries the moisture force alone. (ox, oy, oz) is
 // the updated history, (fx, fy, fz) the tangential force.
@@ -645,25 +693,35 @@ constexpr double kSurelySticksSq = 0.98;
 WETBASE_KERNEL_CLONES
 void hertz_mindlin_exact(ContactBatch& b, std::size_t count, double friction, double dt_s,
                          bool rotate_history, double* near_limit) {
+  LaneLaws laws;
+  laws.fill(b, count, friction, dt_s, rotate_history);
+  // The slip, in a loop of its own for the same reason: the trial force's square root and the
+  // reset's division before the cap's. laws.ox/oy/oz become the updated history.
+  alignas(64) double trial_sq_of[ContactBatch::kCapacity];
   for (std::size_t l = 0; l < count; ++l) {
-    const LaneLaw law = lane_law(b, l, friction, dt_s, rotate_history);
-    const double spring = law.spring, damper = law.damper, max_tangential = law.max_tangential;
-    const double trial_x = -spring * law.ox - damper * law.tvx;
-    const double trial_y = -spring * law.oy - damper * law.tvy;
-    const double trial_z = -spring * law.oz - damper * law.tvz;
+    const double spring = laws.spring[l], damper = laws.damper[l];
+    const double max_tangential = laws.max_tangential[l];
+    const double tvx = laws.tvx[l], tvy = laws.tvy[l], tvz = laws.tvz[l];
+    const double trial_x = -spring * laws.ox[l] - damper * tvx;
+    const double trial_y = -spring * laws.oy[l] - damper * tvy;
+    const double trial_z = -spring * laws.oz[l] - damper * tvz;
     const double trial_sq = trial_x * trial_x + trial_y * trial_y + trial_z * trial_z;
     const double trial_norm = std::sqrt(trial_sq);
     const bool slipping = trial_norm > max_tangential;
     // Slip: the spring alone sits at the cap (the guard only keeps unused lanes finite).
     const double reset = -max_tangential / (spring * (trial_norm > 0.0 ? trial_norm : 1.0));
     const bool reset_zero = !(trial_norm > 0.0);
-    const double ox = slipping ? (reset_zero ? 0.0 : reset * trial_x) : law.ox + dt_s * law.tvx;
-    const double oy = slipping ? (reset_zero ? 0.0 : reset * trial_y) : law.oy + dt_s * law.tvy;
-    const double oz = slipping ? (reset_zero ? 0.0 : reset * trial_z) : law.oz + dt_s * law.tvz;
-
-    double fx = -spring * ox - damper * law.tvx;
-    double fy = -spring * oy - damper * law.tvy;
-    double fz = -spring * oz - damper * law.tvz;
+    trial_sq_of[l] = trial_sq;
+    laws.ox[l] = slipping ? (reset_zero ? 0.0 : reset * trial_x) : laws.ox[l] + dt_s * tvx;
+    laws.oy[l] = slipping ? (reset_zero ? 0.0 : reset * trial_y) : laws.oy[l] + dt_s * tvy;
+    laws.oz[l] = slipping ? (reset_zero ? 0.0 : reset * trial_z) : laws.oz[l] + dt_s * tvz;
+  }
+  for (std::size_t l = 0; l < count; ++l) {
+    const LaneLaw law = laws(b, l);
+    const double spring = law.spring, damper = law.damper, max_tangential = law.max_tangential;
+    double fx = -spring * law.ox - damper * law.tvx;
+    double fy = -spring * law.oy - damper * law.tvy;
+    double fz = -spring * law.oz - damper * law.tvz;
     const double force_sq = fx * fx + fy * fy + fz * fz;
     const bool capped = force_sq > max_tangential * max_tangential;
     const double cap = max_tangential / std::sqrt(capped ? force_sq : 1.0);
@@ -672,8 +730,8 @@ void hertz_mindlin_exact(ContactBatch& b, std::size_t count, double friction, do
     fz = capped ? fz * cap : fz;
     // A slipping lane's trial force is past the limit, so its (reset) force_sq need not be the
     // sticking one for the flag to be hertz_mindlin_sticking's.
-    near_limit[l] = near_coulomb_limit(law, trial_sq, force_sq) ? 1.0 : 0.0;
-    store_lane(b, l, law, ox, oy, oz, fx, fy, fz);
+    near_limit[l] = near_coulomb_limit(law, trial_sq_of[l], force_sq) ? 1.0 : 0.0;
+    store_lane(b, l, law, law.ox, law.oy, law.oz, fx, fy, fz);
   }
 }
 
@@ -683,9 +741,11 @@ void hertz_mindlin_exact(ContactBatch& b, std::size_t count, double friction, do
 WETBASE_KERNEL_CLONES
 void hertz_mindlin_sticking(ContactBatch& b, std::size_t count, double friction, double dt_s,
                             bool rotate_history, double* near_limit) {
+  LaneLaws laws;
+  laws.fill(b, count, friction, dt_s, rotate_history);
   for (std::size_t l = 0; l < count; ++l) {
     const double hx = b.history_x[l], hy = b.history_y[l], hz = b.history_z[l];
-    const LaneLaw law = lane_law(b, l, friction, dt_s, rotate_history);
+    const LaneLaw law = laws(b, l);
     const double spring = law.spring, damper = law.damper;
     const double trial_x = -spring * law.ox - damper * law.tvx;
     const double trial_y = -spring * law.oy - damper * law.tvy;
