@@ -764,17 +764,6 @@ void hertz_mindlin_sticking(ContactBatch& b, std::size_t count, double friction,
   }
 }
 
-// Above this share of near-limit lanes a batch costs less evaluated exactly at once: 2 in 5
-// with AVX2, 1 in 10 where the clones run AVX-512, whose square roots and divisions cost the
-// exact law less against the sticking pass and its packing (docs/performance.md, "The exact
-// law over whole vectors"; on AVX2, measured by a build of its clone on the AMD VM, 1 in 10
-// made the dense bed 3 % slower in one sweep and no share stood out in another).
-[[gnu::always_inline]] inline bool mostly_near(std::size_t near, std::size_t count) {
-  static const bool avx512 = kernels_run_avx512();
-  const std::size_t share_numerator = avx512 ? 1 : 2, share_denominator = avx512 ? 10 : 5;
-  return share_denominator * near > share_numerator * count;
-}
-
 // What hertz_mindlin_exact reads and what it writes, for moving lanes between batches.
 using LaneArray = double (ContactBatch::*)[ContactBatch::kCapacity];
 constexpr LaneArray kLawInputs[] = {
@@ -849,25 +838,27 @@ std::uint64_t nonzero_lanes(const double* flag, std::size_t count) {
 
 void hertz_mindlin_batch(ContactBatch& b, std::size_t count, double friction, double dt_s,
                          bool rotate_history, CoulombPath path) {
-  // Where most lanes slip (a moist bed, where the liquid bridges press the grains together
-  // and the lanes reach beyond contact, or a plate's loading), evaluating them twice costs more
-  // than the sticking pass saves: the whole batch goes to the exact law. Adaptively, which path
-  // a batch takes follows the previous batch of this thread (the pair order is spatial, so
-  // neighbouring batches are alike); every path gives the same bits.
-  thread_local bool mostly_near_limit = false;
+  // After a batch with any lane near the Coulomb limit, the next batch of this thread goes
+  // whole to the exact law (the pair order is spatial, so neighbouring batches are alike): with
+  // each of the law's chains of square roots in a loop of its own (LaneLaws), the exact law
+  // costs about what the sticking pass does, so packing even a few lanes to evaluate them again
+  // costs more than it saves. Swept on the AVX-512 and AVX2 clones, this beat a share of 1 in
+  // 20, 1 in 10 and 2 in 5 near-limit lanes and ran as fast as every batch exact
+  // (docs/performance.md, "The law's chains in loops of their own"). A settled bed at rest,
+  // with no lane near the limit, keeps the sticking pass. Every path gives the same bits.
+  thread_local bool last_had_near_limit = false;
   alignas(64) double near_limit[ContactBatch::kCapacity];
-  if (path == CoulombPath::kExact || (path == CoulombPath::kAdaptive && mostly_near_limit)) {
+  if (path == CoulombPath::kExact || (path == CoulombPath::kAdaptive && last_had_near_limit)) {
     hertz_mindlin_exact(b, count, friction, dt_s, rotate_history, near_limit);
-    const auto near = static_cast<std::size_t>(std::popcount(nonzero_lanes(near_limit, count)));
-    mostly_near_limit = mostly_near(near, count);
+    last_had_near_limit = nonzero_lanes(near_limit, count) != 0;
     return;
   }
   hertz_mindlin_sticking(b, count, friction, dt_s, rotate_history, near_limit);
   std::uint64_t near_lanes = nonzero_lanes(near_limit, count);
-  const auto near = static_cast<std::size_t>(std::popcount(near_lanes));
-  mostly_near_limit = mostly_near(near, count);
-  if (near == 0)
+  last_had_near_limit = near_lanes != 0;
+  if (near_lanes == 0)
     return;
+  const auto near = static_cast<std::size_t>(std::popcount(near_lanes));
   unsigned lanes[ContactBatch::kCapacity];
   for (std::size_t k = 0; near_lanes != 0; ++k, near_lanes &= near_lanes - 1)
     lanes[k] = static_cast<unsigned>(std::countr_zero(near_lanes));

@@ -7,24 +7,11 @@
 // AddressSanitizer builds and other compilers get the one default version.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
     !defined(__SANITIZE_ADDRESS__)
-#define WETBASE_HAS_KERNEL_CLONES 1
 #define WETBASE_KERNEL_CLONES \
   __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define WETBASE_KERNEL_CLONES
 #endif
-
-namespace wetbase::sim {
-// Whether the kernels run their x86-64-v4 (AVX-512) clone here: the test their resolver makes,
-// and false where they are compiled once.
-inline bool kernels_run_avx512() {
-#ifdef WETBASE_HAS_KERNEL_CLONES
-  return __builtin_cpu_supports("x86-64-v4");
-#else
-  return false;
-#endif
-}
-}  // namespace wetbase::sim
 
 // Hand-written x86 paths, intrinsics in functions compiled for AVX2 (WETBASE_AVX2) or AVX-512
 // and taken where the machine has them (cpu_has_avx2()), the portable code elsewhere: the batch
