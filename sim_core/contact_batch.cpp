@@ -878,4 +878,103 @@ void hertz_mindlin_batch(ContactBatch& b, std::size_t count, double friction, do
   unpack_law_lanes(b, packed, lanes, near);
 }
 
+namespace {
+// Lane l's results added to the sums, as the pair pass adds them one lane at a time.
+[[gnu::always_inline]] inline void add_lane_results(const ContactBatch& b, std::size_t l,
+                                                    Vec3* force, Vec3* torque, Vec3* history) {
+  history[b.history_slot[l]] = {b.history_x[l], b.history_y[l], b.history_z[l]};
+  const Vec3 on_second{b.force_x[l], b.force_y[l], b.force_z[l]};
+  force[b.first[l]] -= on_second;
+  torque[b.first[l]] += Vec3{b.torque_first_x[l], b.torque_first_y[l], b.torque_first_z[l]};
+  force[b.second[l]] += on_second;
+  torque[b.second[l]] += Vec3{b.torque_second_x[l], b.torque_second_y[l], b.torque_second_z[l]};
+}
+
+#ifdef WETBASE_X86_INTRINSICS
+// GCC 12 warns that the unpack and extract intrinsics' pass-through operand
+// (_mm512_undefined_pd, never read under their all-ones mask) may be used uninitialised once
+// they are inlined here; a false positive of those headers.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// Eight lanes of one result (the lanes in mask m of x, y, z) as four registers of two lanes
+// each, every lane (x, y, z, 0): lanes (0 | 2), (1 | 3), (4 | 6), (5 | 7).
+struct EightLanes {
+  __m512d lanes02, lanes13, lanes46, lanes57;
+};
+WETBASE_AVX512 inline EightLanes eight_lanes(__mmask8 m, const double* x, const double* y,
+                                             const double* z) {
+  const __m512d vx = _mm512_maskz_loadu_pd(m, x), vy = _mm512_maskz_loadu_pd(m, y);
+  const __m512d vz = _mm512_maskz_loadu_pd(m, z);
+  const __m512d zero = _mm512_setzero_pd();
+  const __m512d xy_even = _mm512_unpacklo_pd(vx, vy);   // x0 y0 x2 y2 x4 y4 x6 y6
+  const __m512d xy_odd = _mm512_unpackhi_pd(vx, vy);    // x1 y1 x3 y3 x5 y5 x7 y7
+  const __m512d z_even = _mm512_unpacklo_pd(vz, zero);  // z0 0 z2 0 z4 0 z6 0
+  const __m512d z_odd = _mm512_unpackhi_pd(vz, zero);   // z1 0 z3 0 z5 0 z7 0
+  const __m512i low = _mm512_set_epi64(11, 10, 3, 2, 9, 8, 1, 0);
+  const __m512i high = _mm512_set_epi64(15, 14, 7, 6, 13, 12, 5, 4);
+  return {_mm512_permutex2var_pd(xy_even, low, z_even), _mm512_permutex2var_pd(xy_odd, low, z_odd),
+          _mm512_permutex2var_pd(xy_even, high, z_even),
+          _mm512_permutex2var_pd(xy_odd, high, z_odd)};
+}
+// Lane k (0-7) of eight_lanes' registers.
+WETBASE_AVX512 inline __m256d lane_of(const EightLanes& v, int k) {
+  const __m512d& two =
+      (k & 4) ? ((k & 1) ? v.lanes57 : v.lanes46) : ((k & 1) ? v.lanes13 : v.lanes02);
+  return (k & 2) ? _mm512_extractf64x4_pd(two, 1) : _mm512_castpd512_pd256(two);
+}
+// sum += add (or -= where subtract), x, y, z of one Vec3 alone: x and y by one 16-byte load and
+// store, z by an 8-byte one, as the scalar code does; a lane's next sum to the same particle
+// then takes the stored value by store-to-load forwarding, which a masked 32-byte store
+// defeated (12 % slower, the subtractions waiting on the loads).
+WETBASE_AVX512 inline void add_xyz(double* sum, __m256d add, bool subtract) {
+  const __m128d xy = _mm256_castpd256_pd128(add), z = _mm256_extractf128_pd(add, 1);
+  const __m128d old_xy = _mm_loadu_pd(sum), old_z = _mm_load_sd(sum + 2);
+  _mm_storeu_pd(sum, subtract ? _mm_sub_pd(old_xy, xy) : _mm_add_pd(old_xy, xy));
+  _mm_store_sd(sum + 2, subtract ? _mm_sub_sd(old_z, z) : _mm_add_sd(old_z, z));
+}
+WETBASE_AVX512 inline void store_xyz(double* to, __m256d v) {
+  _mm_storeu_pd(to, _mm256_castpd256_pd128(v));
+  _mm_store_sd(to + 2, _mm256_extractf128_pd(v, 1));
+}
+WETBASE_AVX512 void add_pair_results_avx512(const ContactBatch& b, std::size_t count, double* force,
+                                            double* torque, double* history) {
+  for (std::size_t l = 0; l < count; l += 8) {
+    const std::size_t n = count - l < 8 ? count - l : 8;
+    const auto m = static_cast<__mmask8>((1u << n) - 1u);
+    const EightLanes f = eight_lanes(m, b.force_x + l, b.force_y + l, b.force_z + l);
+    const EightLanes tf =
+        eight_lanes(m, b.torque_first_x + l, b.torque_first_y + l, b.torque_first_z + l);
+    const EightLanes ts =
+        eight_lanes(m, b.torque_second_x + l, b.torque_second_y + l, b.torque_second_z + l);
+    const EightLanes h = eight_lanes(m, b.history_x + l, b.history_y + l, b.history_z + l);
+#pragma GCC unroll 8
+    for (int k = 0; k < 8; ++k) {
+      if (static_cast<std::size_t>(k) == n)
+        break;
+      const std::size_t lane = l + static_cast<std::size_t>(k);
+      store_xyz(history + 3 * std::size_t{b.history_slot[lane]}, lane_of(h, k));
+      const std::size_t i = 3 * std::size_t{b.first[lane]}, j = 3 * std::size_t{b.second[lane]};
+      const __m256d on_second = lane_of(f, k);
+      add_xyz(force + i, on_second, true);
+      add_xyz(torque + i, lane_of(tf, k), false);
+      add_xyz(force + j, on_second, false);
+      add_xyz(torque + j, lane_of(ts, k), false);
+    }
+  }
+}
+#pragma GCC diagnostic pop
+#endif
+}  // namespace
+
+void add_pair_results_batch(const ContactBatch& b, std::size_t count, Vec3* force_N,
+                            Vec3* torque_N_m, Vec3* history) {
+#ifdef WETBASE_X86_INTRINSICS
+  static const bool avx512 = pair_gather_supported(PairGather::kAvx512);
+  if (avx512)
+    return add_pair_results_avx512(b, count, &force_N[0].x, &torque_N_m[0].x, &history[0].x);
+#endif
+  for (std::size_t l = 0; l < count; ++l)
+    add_lane_results(b, l, force_N, torque_N_m, history);
+}
+
 }  // namespace wetbase::sim

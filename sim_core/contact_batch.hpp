@@ -178,4 +178,13 @@ enum class CoulombPath { kAdaptive, kStickingFirst, kExact };
 void hertz_mindlin_batch(ContactBatch& batch, std::size_t count, double friction, double dt_s,
                          bool rotate_history = true, CoulombPath path = CoulombPath::kAdaptive);
 
+// The results of lanes [0, count) of a block's own pairs, added lane by lane to both particles'
+// sums (force_N[first] -= force, torque_N_m[first] += torque_first, force_N[second] += force,
+// torque_N_m[second] += torque_second) after each lane's history is stored in
+// history[history_slot]: the pair pass's emit, in lane order. Where the machine has AVX-512,
+// eight lanes' results are loaded whole and transposed in registers, instead of each lane's
+// nine results read one by one; the same additions in the same order, so the same bits.
+void add_pair_results_batch(const ContactBatch& batch, std::size_t count, Vec3* force_N,
+                            Vec3* torque_N_m, Vec3* history);
+
 }  // namespace wetbase::sim

@@ -592,6 +592,21 @@ double filter_limit_sq(double half_skin_m) {
   const double limit_m = 0.9 * half_skin_m;
   return limit_m * limit_m;
 }
+
+// The emit of a block's own pairs, which adds to both particles' sums: the pair pass hands it
+// whole batches (add_pair_results_batch) and, where the moist pass interleaves two batches,
+// lane by lane.
+struct BothSums {
+  Vec3* force_N;
+  Vec3* torque_N_m;
+  void operator()(std::uint32_t i, std::uint32_t j, const Vec3& on_second, const Vec3& torque_first,
+                  const Vec3& torque_second) const {
+    force_N[i] -= on_second;
+    torque_N_m[i] += torque_first;
+    force_N[j] += on_second;
+    torque_N_m[j] += torque_second;
+  }
+};
 }  // namespace
 
 void World::choose_active_skins() {
@@ -810,6 +825,8 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
           const std::size_t kind = lane_in_contact_batch[l] ? 1 : 0;
           emit_lane(*from_batch[kind], next[kind]++);
         }
+      } else if constexpr (std::is_same_v<std::decay_t<decltype(emit)>, BothSums>) {
+        add_pair_results_batch(batch, contact_lanes, emit.force_N, emit.torque_N_m, history);
       } else {
         for (std::size_t l = 0; l < contact_lanes; ++l)
           emit_lane(batch, l);
@@ -1082,33 +1099,27 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
     // second particle (incoming, then own) precede its pairs as first, and its own pairs as
     // first precede its outgoing ones (the list is sorted by second within first).
     const auto own_pairs = [&](const std::vector<std::uint32_t>& pairs, const auto& second_ghost,
-                               const auto& add_to_second, auto with_ghosts) {
+                               const auto& emit, auto with_ghosts) {
       evaluate_pairs(
           [&](const auto& visit) {
             for (std::uint32_t k : pairs)
               visit(k, k);
           },
           scratch_[b].batch, scratch_[b].gap_batch, nl.tangential_overlap_m.data(),
-          [](std::uint32_t) { return kNoGhost; }, second_ghost,
-          [&](std::uint32_t i, std::uint32_t j, const Vec3& on_second, const Vec3& torque_first,
-              const Vec3& torque_second) {
-            s.force_N[i] -= on_second;
-            s.torque_N_m[i] += torque_first;
-            add_to_second(j, on_second, torque_second);
-          },
-          with_ghosts);
+          [](std::uint32_t) { return kNoGhost; }, second_ghost, emit, with_ghosts);
     };
     own_pairs(
         part.active_pairs[b], [](std::uint32_t) { return kNoGhost; },
-        [&](std::uint32_t j, const Vec3& on_second, const Vec3& torque_second) {
-          s.force_N[j] += on_second;
-          s.torque_N_m[j] += torque_second;
-        },
-        std::false_type{});
+        BothSums{s.force_N.data(), s.torque_N_m.data()}, std::false_type{});
     if (!part.active_outgoing[b].empty()) {
       own_pairs(
           part.active_outgoing[b], [&](std::uint32_t j) { return part.ghost_of_particle[j]; },
-          [](std::uint32_t, const Vec3&, const Vec3&) {}, std::true_type{});
+          [&](std::uint32_t i, std::uint32_t, const Vec3& on_second, const Vec3& torque_first,
+              const Vec3&) {
+            s.force_N[i] -= on_second;
+            s.torque_N_m[i] += torque_first;
+          },
+          std::true_type{});
     }
   };
   const auto phase_two = [&](std::size_t b) {

@@ -529,6 +529,66 @@ TEST_CASE("lanes filled by gathers hold what the pair-by-pair copy writes", "[co
   CHECK(written_beyond == 0);
 }
 
+TEST_CASE("a batch's results add to the sums as the pair pass's lane-by-lane adds",
+          "[contact][batch]") {
+  // add_pair_results_batch (the AVX-512 transposes where this machine has them, else the
+  // portable loop) against Vec3 adds lane by lane, bitwise: every batch length from 1 to the
+  // capacity (the masked tail of eight lanes), first particles in runs as the sorted list gives
+  // them, seconds shared between lanes, and the arrays' last particle, whose sums end the array.
+  constexpr std::size_t kParticles = 40, kSlots = 4 * ContactBatch::kCapacity;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<unsigned> particle(0, kParticles - 1);
+  const auto random_vec = [&] { return Vec3{u(rng), u(rng), u(rng)}; };
+  for (std::size_t count = 1; count <= ContactBatch::kCapacity; ++count) {
+    std::vector<Vec3> force(kParticles), torque(kParticles), history(kSlots);
+    for (std::size_t p = 0; p < kParticles; ++p) {
+      force[p] = random_vec();
+      torque[p] = random_vec();
+    }
+    ContactBatch b;
+    unsigned first = 0;
+    for (std::size_t l = 0; l < count; ++l) {
+      if (u(rng) > 0.2)  // a run of about five lanes per first particle
+        first = particle(rng);
+      unsigned second = l == 0 ? kParticles - 1 : particle(rng);
+      if (second == first)
+        second = (first + 1) % kParticles;
+      b.first[l] = first;
+      b.second[l] = second;
+      b.history_slot[l] = static_cast<unsigned>((l * 7 + count) % kSlots);
+      b.force_x[l] = u(rng), b.force_y[l] = u(rng), b.force_z[l] = u(rng);
+      b.torque_first_x[l] = u(rng), b.torque_first_y[l] = u(rng), b.torque_first_z[l] = u(rng);
+      b.torque_second_x[l] = u(rng), b.torque_second_y[l] = u(rng), b.torque_second_z[l] = u(rng);
+      b.history_x[l] = u(rng), b.history_y[l] = u(rng), b.history_z[l] = u(rng);
+    }
+    std::vector<Vec3> want_force = force, want_torque = torque, want_history = history;
+    for (std::size_t l = 0; l < count; ++l) {
+      want_history[b.history_slot[l]] = {b.history_x[l], b.history_y[l], b.history_z[l]};
+      const Vec3 on_second{b.force_x[l], b.force_y[l], b.force_z[l]};
+      want_force[b.first[l]] -= on_second;
+      want_torque[b.first[l]] +=
+          Vec3{b.torque_first_x[l], b.torque_first_y[l], b.torque_first_z[l]};
+      want_force[b.second[l]] += on_second;
+      want_torque[b.second[l]] +=
+          Vec3{b.torque_second_x[l], b.torque_second_y[l], b.torque_second_z[l]};
+    }
+    add_pair_results_batch(b, count, force.data(), torque.data(), history.data());
+    INFO("count " << count);
+    const auto same = [](const std::vector<Vec3>& got, const std::vector<Vec3>& want) {
+      for (std::size_t k = 0; k < got.size(); ++k) {
+        if (!same_bits(got[k].x, want[k].x) || !same_bits(got[k].y, want[k].y) ||
+            !same_bits(got[k].z, want[k].z))
+          return false;
+      }
+      return true;
+    };
+    CHECK(same(force, want_force));
+    CHECK(same(torque, want_torque));
+    CHECK(same(history, want_history));
+  }
+}
+
 TEST_CASE("summed tangential history is not rotated with the contact (DEMP-3D)", "[contact]") {
   // A sticking contact along x sheared along y, then the normal turns to y (the pair has
   // rolled a quarter turn): the rotated history (PFC) loses its component along the new normal,
