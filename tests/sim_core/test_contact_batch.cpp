@@ -535,7 +535,8 @@ TEST_CASE("a batch's results add to the sums as the pair pass's lane-by-lane add
   // portable loop) against Vec3 adds lane by lane, bitwise: every batch length from 1 to the
   // capacity (the masked tail of eight lanes), first particles in runs as the sorted list gives
   // them, seconds shared between lanes, and the arrays' last particle, whose sums end the array.
-  constexpr std::size_t kParticles = 40, kSlots = 4 * ContactBatch::kCapacity;
+  constexpr unsigned kParticles = 40;
+  constexpr std::size_t kSlots = 4 * ContactBatch::kCapacity;
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::uniform_int_distribution<unsigned> particle(0, kParticles - 1);
