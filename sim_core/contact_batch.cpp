@@ -430,7 +430,7 @@ bool pair_gather_supported(PairGather path) {
     case PairGather::kAvx2Transposed:
       return cpu_has_avx2();
     case PairGather::kAvx512:
-      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+      return cpu_has_avx512();
 #else
     default:
       return false;
@@ -883,11 +883,10 @@ namespace {
 [[gnu::always_inline]] inline void add_lane_results(const ContactBatch& b, std::size_t l,
                                                     Vec3* force, Vec3* torque, Vec3* history) {
   history[b.history_slot[l]] = {b.history_x[l], b.history_y[l], b.history_z[l]};
-  const Vec3 on_second{b.force_x[l], b.force_y[l], b.force_z[l]};
-  force[b.first[l]] -= on_second;
-  torque[b.first[l]] += Vec3{b.torque_first_x[l], b.torque_first_y[l], b.torque_first_z[l]};
-  force[b.second[l]] += on_second;
-  torque[b.second[l]] += Vec3{b.torque_second_x[l], b.torque_second_y[l], b.torque_second_z[l]};
+  add_pair_to_sums(force, torque, b.first[l], b.second[l],
+                   Vec3{b.force_x[l], b.force_y[l], b.force_z[l]},
+                   Vec3{b.torque_first_x[l], b.torque_first_y[l], b.torque_first_z[l]},
+                   Vec3{b.torque_second_x[l], b.torque_second_y[l], b.torque_second_z[l]});
 }
 
 #ifdef WETBASE_X86_INTRINSICS
@@ -969,7 +968,7 @@ WETBASE_AVX512 void add_pair_results_avx512(const ContactBatch& b, std::size_t c
 void add_pair_results_batch(const ContactBatch& b, std::size_t count, Vec3* force_N,
                             Vec3* torque_N_m, Vec3* history) {
 #ifdef WETBASE_X86_INTRINSICS
-  static const bool avx512 = pair_gather_supported(PairGather::kAvx512);
+  static const bool avx512 = cpu_has_avx512();
   if (avx512)
     return add_pair_results_avx512(b, count, &force_N[0].x, &torque_N_m[0].x, &history[0].x);
 #endif

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 
 #include "sim_core/material.hpp"
 #include "sim_core/scene.hpp"
@@ -177,6 +178,17 @@ enum class CoulombPath { kAdaptive, kStickingFirst, kExact };
 // hertz_mindlin_contact.
 void hertz_mindlin_batch(ContactBatch& batch, std::size_t count, double friction, double dt_s,
                          bool rotate_history = true, CoulombPath path = CoulombPath::kAdaptive);
+
+// One pair's results added to both particles' sums, in the order each sum keeps: the first's
+// force and torque, then the second's.
+inline void add_pair_to_sums(Vec3* force_N, Vec3* torque_N_m, std::uint32_t first,
+                             std::uint32_t second, const Vec3& on_second, const Vec3& torque_first,
+                             const Vec3& torque_second) {
+  force_N[first] -= on_second;
+  torque_N_m[first] += torque_first;
+  force_N[second] += on_second;
+  torque_N_m[second] += torque_second;
+}
 
 // The results of lanes [0, count) of a block's own pairs, added lane by lane to both particles'
 // sums (force_N[first] -= force, torque_N_m[first] += torque_first, force_N[second] += force,

@@ -14,15 +14,19 @@
 #endif
 
 // Hand-written x86 paths, intrinsics in functions compiled for AVX2 (WETBASE_AVX2) or AVX-512
-// and taken where the machine has them (cpu_has_avx2()), the portable code elsewhere: the batch
-// fill (contact_batch.cpp) and the kick and drift (integrate.cpp). Not under AddressSanitizer,
-// whose builds check the portable paths.
+// and taken where the machine has them (cpu_has_avx2(), cpu_has_avx512()), the portable code
+// elsewhere: the batch fill and the pair pass's emit (contact_batch.cpp) and the kick and drift
+// (integrate.cpp). Not under AddressSanitizer, whose builds check the portable paths.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__SANITIZE_ADDRESS__)
 #define WETBASE_X86_INTRINSICS 1
 #define WETBASE_AVX2 __attribute__((target("avx2")))
 namespace wetbase::sim {
 inline bool cpu_has_avx2() {
   return __builtin_cpu_supports("avx2");
+}
+// What the AVX-512 paths' target ("avx512f,avx512vl") needs.
+inline bool cpu_has_avx512() {
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
 }
 }  // namespace wetbase::sim
 #endif

@@ -601,10 +601,7 @@ struct BothSums {
   Vec3* torque_N_m;
   void operator()(std::uint32_t i, std::uint32_t j, const Vec3& on_second, const Vec3& torque_first,
                   const Vec3& torque_second) const {
-    force_N[i] -= on_second;
-    torque_N_m[i] += torque_first;
-    force_N[j] += on_second;
-    torque_N_m[j] += torque_second;
+    add_pair_to_sums(force_N, torque_N_m, i, j, on_second, torque_first, torque_second);
   }
 };
 }  // namespace
