@@ -38,6 +38,11 @@ class Writer {
     pod<std::uint64_t>(v.size());
     bytes(v.data(), v.size() * sizeof(T));
   }
+  // The padded sums as the Vec3s they hold (24 bytes each): the file does not change with the
+  // sums' layout in memory.
+  void vec(const std::vector<PaddedVec3>& v, std::size_t expected = SIZE_MAX) {
+    vec(std::vector<Vec3>(v.begin(), v.end()), expected);
+  }
   void str(const std::string& s) {
     pod<std::uint64_t>(s.size());
     bytes(s.data(), s.size());
@@ -84,6 +89,11 @@ class Reader {
       fail("truncated file");
     v.resize(n);
     bytes(v.data(), n * sizeof(T));
+  }
+  void vec(std::vector<PaddedVec3>& v, std::size_t expected = SIZE_MAX) {
+    std::vector<Vec3> stored;
+    vec(stored, expected);
+    v.assign(stored.begin(), stored.end());
   }
   void str(std::string& s) {
     const auto n = pod<std::uint64_t>();

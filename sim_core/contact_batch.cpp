@@ -881,7 +881,8 @@ void hertz_mindlin_batch(ContactBatch& b, std::size_t count, double friction, do
 namespace {
 // Lane l's results added to the sums, as the pair pass adds them one lane at a time.
 [[gnu::always_inline]] inline void add_lane_results(const ContactBatch& b, std::size_t l,
-                                                    Vec3* force, Vec3* torque, Vec3* history) {
+                                                    PaddedVec3* force, PaddedVec3* torque,
+                                                    Vec3* history) {
   history[b.history_slot[l]] = {b.history_x[l], b.history_y[l], b.history_z[l]};
   add_pair_to_sums(force, torque, b.first[l], b.second[l],
                    Vec3{b.force_x[l], b.force_y[l], b.force_z[l]},
@@ -921,22 +922,23 @@ WETBASE_AVX512 inline __m256d lane_of(const EightLanes& v, int k) {
       (k & 4) ? ((k & 1) ? v.lanes57 : v.lanes46) : ((k & 1) ? v.lanes13 : v.lanes02);
   return (k & 2) ? _mm512_extractf64x4_pd(two, 1) : _mm512_castpd512_pd256(two);
 }
-// sum += add (or -= where subtract), x, y, z of one Vec3 alone: x and y by one 16-byte load and
-// store, z by an 8-byte one, as the scalar code does; a lane's next sum to the same particle
-// then takes the stored value by store-to-load forwarding, which a masked 32-byte store
-// defeated (12 % slower, the subtractions waiting on the loads).
-WETBASE_AVX512 inline void add_xyz(double* sum, __m256d add, bool subtract) {
-  const __m128d xy = _mm256_castpd256_pd128(add), z = _mm256_extractf128_pd(add, 1);
-  const __m128d old_xy = _mm_loadu_pd(sum), old_z = _mm_load_sd(sum + 2);
-  _mm_storeu_pd(sum, subtract ? _mm_sub_pd(old_xy, xy) : _mm_add_pd(old_xy, xy));
-  _mm_store_sd(sum + 2, subtract ? _mm_sub_sd(old_z, z) : _mm_add_sd(old_z, z));
+// sum += add (or -= where subtract) for one padded sum: x, y, z and the unused fourth double
+// (add's is 0, so it stays 0) by one aligned 32-byte load and store. A lane's next sum to the
+// same particle takes the stored value by store-to-load forwarding, which a masked store of
+// an unpadded Vec3 defeated (12 % slower); a 16-byte and an 8-byte load and store, as the
+// scalar code does on an unpadded Vec3, took 1.4x as long as this (docs/performance.md).
+WETBASE_AVX512 inline void add_xyz(PaddedVec3* sum, __m256d add, bool subtract) {
+  double* d = &sum->x;
+  const __m256d old = _mm256_load_pd(d);
+  _mm256_store_pd(d, subtract ? _mm256_sub_pd(old, add) : _mm256_add_pd(old, add));
 }
 WETBASE_AVX512 inline void store_xyz(double* to, __m256d v) {
   _mm_storeu_pd(to, _mm256_castpd256_pd128(v));
   _mm_store_sd(to + 2, _mm256_extractf128_pd(v, 1));
 }
-WETBASE_AVX512 void add_pair_results_avx512(const ContactBatch& b, std::size_t count, double* force,
-                                            double* torque, double* history) {
+WETBASE_AVX512 void add_pair_results_avx512(const ContactBatch& b, std::size_t count,
+                                            PaddedVec3* force, PaddedVec3* torque,
+                                            double* history) {
   for (std::size_t l = 0; l < count; l += 8) {
     const std::size_t n = count - l < 8 ? count - l : 8;
     const auto m = static_cast<__mmask8>((1u << n) - 1u);
@@ -952,7 +954,7 @@ WETBASE_AVX512 void add_pair_results_avx512(const ContactBatch& b, std::size_t c
         break;
       const std::size_t lane = l + static_cast<std::size_t>(k);
       store_xyz(history + 3 * std::size_t{b.history_slot[lane]}, lane_of(h, k));
-      const std::size_t i = 3 * std::size_t{b.first[lane]}, j = 3 * std::size_t{b.second[lane]};
+      const std::uint32_t i = b.first[lane], j = b.second[lane];
       const __m256d on_second = lane_of(f, k);
       add_xyz(force + i, on_second, true);
       add_xyz(torque + i, lane_of(tf, k), false);
@@ -965,12 +967,12 @@ WETBASE_AVX512 void add_pair_results_avx512(const ContactBatch& b, std::size_t c
 #endif
 }  // namespace
 
-void add_pair_results_batch(const ContactBatch& b, std::size_t count, Vec3* force_N,
-                            Vec3* torque_N_m, Vec3* history) {
+void add_pair_results_batch(const ContactBatch& b, std::size_t count, PaddedVec3* force_N,
+                            PaddedVec3* torque_N_m, Vec3* history) {
 #ifdef WETBASE_X86_INTRINSICS
   static const bool avx512 = cpu_has_avx512();
   if (avx512)
-    return add_pair_results_avx512(b, count, &force_N[0].x, &torque_N_m[0].x, &history[0].x);
+    return add_pair_results_avx512(b, count, force_N, torque_N_m, &history[0].x);
 #endif
   for (std::size_t l = 0; l < count; ++l)
     add_lane_results(b, l, force_N, torque_N_m, history);

@@ -181,7 +181,7 @@ void hertz_mindlin_batch(ContactBatch& batch, std::size_t count, double friction
 
 // One pair's results added to both particles' sums, in the order each sum keeps: the first's
 // force and torque, then the second's.
-inline void add_pair_to_sums(Vec3* force_N, Vec3* torque_N_m, std::uint32_t first,
+inline void add_pair_to_sums(PaddedVec3* force_N, PaddedVec3* torque_N_m, std::uint32_t first,
                              std::uint32_t second, const Vec3& on_second, const Vec3& torque_first,
                              const Vec3& torque_second) {
   force_N[first] -= on_second;
@@ -196,7 +196,7 @@ inline void add_pair_to_sums(Vec3* force_N, Vec3* torque_N_m, std::uint32_t firs
 // history[history_slot]: the pair pass's emit, in lane order. Where the machine has AVX-512,
 // eight lanes' results are loaded whole and transposed in registers, instead of each lane's
 // nine results read one by one; the same additions in the same order, so the same bits.
-void add_pair_results_batch(const ContactBatch& batch, std::size_t count, Vec3* force_N,
-                            Vec3* torque_N_m, Vec3* history);
+void add_pair_results_batch(const ContactBatch& batch, std::size_t count, PaddedVec3* force_N,
+                            PaddedVec3* torque_N_m, Vec3* history);
 
 }  // namespace wetbase::sim

@@ -11,6 +11,12 @@ namespace wetbase::sim {
 namespace {
 // OR-ing every comparison, with no branch: the || of a scalar loop branched on each particle.
 // kPerParticle: each particle's filter limit from a.filter_limit_sq, else filter_limit_sq.
+// Particle i's kick, as every path computes it.
+inline void kick_scalar(const KickDriftArrays& a, std::size_t i, double half) {
+  a.velocity_m_per_s[i] += (half * a.inv_mass_per_kg[i]) * a.force_N[i];
+  a.angular_velocity_rad_per_s[i] += (half * a.inv_inertia_per_kg_m2[i]) * a.torque_N_m[i];
+}
+
 template <bool kPerParticle>
 DisplacementFlags kick_drift_scalar(const KickDriftArrays& a, std::size_t begin, std::size_t end,
                                     double dt_s, double build_limit_sq, double filter_limit_sq) {
@@ -18,8 +24,7 @@ DisplacementFlags kick_drift_scalar(const KickDriftArrays& a, std::size_t begin,
   const bool test = a.position_at_build_m != nullptr;
   int moved = 0, moved_active = 0;
   for (std::size_t i = begin; i < end; ++i) {
-    a.velocity_m_per_s[i] += (half * a.inv_mass_per_kg[i]) * a.force_N[i];
-    a.angular_velocity_rad_per_s[i] += (half * a.inv_inertia_per_kg_m2[i]) * a.torque_N_m[i];
+    kick_scalar(a, i, half);
     a.position_m[i] += dt_s * a.velocity_m_per_s[i];
     if (test) {
       moved |= norm_sq(a.position_m[i] - a.position_at_build_m[i]) > build_limit_sq;
@@ -43,6 +48,16 @@ struct Rows3 {
 WETBASE_AVX2 inline Rows3 load_rows(const Vec3* p) {
   const double* d = &p->x;
   return {{_mm256_loadu_pd(d), _mm256_loadu_pd(d + 4), _mm256_loadu_pd(d + 8)}};
+}
+// The same rows from four padded sums (x y z 0), loaded whole and shuffled.
+WETBASE_AVX2 inline Rows3 load_rows(const PaddedVec3* p) {
+  const __m256d a0 = _mm256_load_pd(&p[0].x), a1 = _mm256_load_pd(&p[1].x);
+  const __m256d a2 = _mm256_load_pd(&p[2].x), a3 = _mm256_load_pd(&p[3].x);
+  return {{_mm256_blend_pd(a0, _mm256_permute4x64_pd(a1, 0x00), 0b1000),  // x0 y0 z0 x1
+           _mm256_blend_pd(_mm256_permute4x64_pd(a1, 0x09), _mm256_permute4x64_pd(a2, 0x40),
+                           0b1100),  // y1 z1 x2 y2
+           _mm256_blend_pd(_mm256_permute4x64_pd(a3, 0x90), _mm256_permute4x64_pd(a2, 0x02),
+                           0b0001)}};  // z2 x3 y3 z3
 }
 WETBASE_AVX2 inline void store_rows(Vec3* p, const Rows3& v) {
   double* d = &p->x;
@@ -77,6 +92,29 @@ WETBASE_AVX2 inline __m256d distance_sq(const Rows3& a, const Rows3& b) {
   return _mm256_add_pd(_mm256_add_pd(x, y), z);
 }
 
+// Particles i to i + 3's kick; their new velocities.
+WETBASE_AVX2 inline Rows3 kick_avx2(const KickDriftArrays& a, std::size_t i, __m256d half) {
+  Rows3 velocity = load_rows(a.velocity_m_per_s + i);
+  add_scaled(velocity, spread(_mm256_mul_pd(half, _mm256_loadu_pd(a.inv_mass_per_kg + i))),
+             load_rows(a.force_N + i));
+  store_rows(a.velocity_m_per_s + i, velocity);
+  Rows3 spin = load_rows(a.angular_velocity_rad_per_s + i);
+  add_scaled(spin, spread(_mm256_mul_pd(half, _mm256_loadu_pd(a.inv_inertia_per_kg_m2 + i))),
+             load_rows(a.torque_N_m + i));
+  store_rows(a.angular_velocity_rad_per_s + i, spin);
+  return velocity;
+}
+
+WETBASE_AVX2 void half_kick_avx2(const KickDriftArrays& a, std::size_t begin, std::size_t end,
+                                 double dt_s) {
+  const __m256d half = _mm256_set1_pd(0.5 * dt_s);
+  std::size_t i = begin;
+  for (; i + 4 <= end; i += 4)
+    kick_avx2(a, i, half);
+  for (; i < end; ++i)
+    kick_scalar(a, i, 0.5 * dt_s);
+}
+
 template <bool kPerParticle>
 WETBASE_AVX2 DisplacementFlags kick_drift_avx2(const KickDriftArrays& a, std::size_t begin,
                                                std::size_t end, double dt_s, double build_limit_sq,
@@ -89,14 +127,7 @@ WETBASE_AVX2 DisplacementFlags kick_drift_avx2(const KickDriftArrays& a, std::si
   __m256d moved = _mm256_setzero_pd(), moved_active = _mm256_setzero_pd();
   std::size_t i = begin;
   for (; i + 4 <= end; i += 4) {
-    Rows3 velocity = load_rows(a.velocity_m_per_s + i);
-    add_scaled(velocity, spread(_mm256_mul_pd(half, _mm256_loadu_pd(a.inv_mass_per_kg + i))),
-               load_rows(a.force_N + i));
-    store_rows(a.velocity_m_per_s + i, velocity);
-    Rows3 spin = load_rows(a.angular_velocity_rad_per_s + i);
-    add_scaled(spin, spread(_mm256_mul_pd(half, _mm256_loadu_pd(a.inv_inertia_per_kg_m2 + i))),
-               load_rows(a.torque_N_m + i));
-    store_rows(a.angular_velocity_rad_per_s + i, spin);
+    const Rows3 velocity = kick_avx2(a, i, half);
     Rows3 position = load_rows(a.position_m + i);
     add_scaled(position, dt, velocity);
     store_rows(a.position_m + i, position);
@@ -134,6 +165,18 @@ DisplacementFlags kick_drift(const KickDriftArrays& a, std::size_t begin, std::s
   return a.filter_limit_sq != nullptr
              ? kick_drift_scalar<true>(a, begin, end, dt_s, build_limit_sq, filter_limit_sq)
              : kick_drift_scalar<false>(a, begin, end, dt_s, build_limit_sq, filter_limit_sq);
+}
+
+void half_kick(const KickDriftArrays& a, std::size_t begin, std::size_t end, double dt_s,
+               KickDriftPath path) {
+#ifdef WETBASE_X86_INTRINSICS
+  static const bool avx2 = cpu_has_avx2();
+  if (path == KickDriftPath::kMachine && avx2)
+    return half_kick_avx2(a, begin, end, dt_s);
+#endif
+  (void)path;
+  for (std::size_t i = begin; i < end; ++i)
+    kick_scalar(a, i, 0.5 * dt_s);
 }
 
 }  // namespace wetbase::sim

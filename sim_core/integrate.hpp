@@ -11,8 +11,8 @@ namespace wetbase::sim {
 struct KickDriftArrays {
   const double* inv_mass_per_kg;
   const double* inv_inertia_per_kg_m2;
-  const Vec3* force_N;
-  const Vec3* torque_N_m;
+  const PaddedVec3* force_N;
+  const PaddedVec3* torque_N_m;
   Vec3* velocity_m_per_s;
   Vec3* angular_velocity_rad_per_s;
   Vec3* position_m;
@@ -40,5 +40,10 @@ enum class KickDriftPath { kMachine, kPortable };
 DisplacementFlags kick_drift(const KickDriftArrays& a, std::size_t begin, std::size_t end,
                              double dt_s, double build_limit_sq, double filter_limit_sq,
                              KickDriftPath path = KickDriftPath::kMachine);
+
+// v += (dt/2 / m) F, omega += (dt/2 / I) T for each particle of [begin, end): the second half
+// kick, after the force pass (the positions are not read). Its arithmetic is kick_drift's kick.
+void half_kick(const KickDriftArrays& a, std::size_t begin, std::size_t end, double dt_s,
+               KickDriftPath path = KickDriftPath::kMachine);
 
 }  // namespace wetbase::sim

@@ -31,6 +31,36 @@ struct Vec3 {
   }
 };
 
+// A Vec3 padded to 32 bytes and aligned on them, its fourth double unused (zero): the
+// particles' force and torque sums, so that the pair pass adds a pair's result to a sum with
+// one 32-byte load and store instead of a 16-byte and an 8-byte one (docs/performance.md, "The
+// sums padded to 32 bytes"). Not derived from Vec3, so that no PaddedVec3* turns silently into
+// a Vec3* that strides 24 bytes.
+struct alignas(32) PaddedVec3 {
+  double x = 0.0;
+  double y = 0.0;
+  double z = 0.0;
+  double unused = 0.0;
+
+  constexpr PaddedVec3() = default;
+  // Implicit both ways: a sum is set from a Vec3 (gravity's) and read as one.
+  constexpr PaddedVec3(const Vec3& v) : x(v.x), y(v.y), z(v.z) {}
+  constexpr operator Vec3() const { return {x, y, z}; }
+  constexpr PaddedVec3& operator+=(const Vec3& o) {
+    x += o.x;
+    y += o.y;
+    z += o.z;
+    return *this;
+  }
+  constexpr PaddedVec3& operator-=(const Vec3& o) {
+    x -= o.x;
+    y -= o.y;
+    z -= o.z;
+    return *this;
+  }
+};
+static_assert(sizeof(PaddedVec3) == 4 * sizeof(double), "one 32-byte register per sum");
+
 constexpr Vec3 operator+(const Vec3& a, const Vec3& b) {
   return {a.x + b.x, a.y + b.y, a.z + b.z};
 }

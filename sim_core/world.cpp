@@ -597,8 +597,8 @@ double filter_limit_sq(double half_skin_m) {
 // whole batches (add_pair_results_batch) and, where the moist pass interleaves two batches,
 // lane by lane.
 struct BothSums {
-  Vec3* force_N;
-  Vec3* torque_N_m;
+  PaddedVec3* force_N;
+  PaddedVec3* torque_N_m;
   void operator()(std::uint32_t i, std::uint32_t j, const Vec3& on_second, const Vec3& torque_first,
                   const Vec3& torque_second) const {
     add_pair_to_sums(force_N, torque_N_m, i, j, on_second, torque_first, torque_second);
@@ -1122,11 +1122,17 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   const auto phase_two = [&](std::size_t b) {
     add_surface_contacts(b, scratch_[b].batch);
     if (second_half_kick) {
-      const double half = 0.5 * dt;
-      for (std::uint32_t i = part.block_begin[b]; i < part.block_begin[b + 1]; ++i) {
-        s.velocity_m_per_s[i] += (half * m.inv_mass_per_kg[i]) * s.force_N[i];
-        s.angular_velocity_rad_per_s[i] += (half * m.inv_inertia_per_kg_m2[i]) * s.torque_N_m[i];
-      }
+      const KickDriftArrays kick{m.inv_mass_per_kg.data(),
+                                 m.inv_inertia_per_kg_m2.data(),
+                                 s.force_N.data(),
+                                 s.torque_N_m.data(),
+                                 s.velocity_m_per_s.data(),
+                                 s.angular_velocity_rad_per_s.data(),
+                                 nullptr,
+                                 nullptr,
+                                 nullptr,
+                                 nullptr};
+      half_kick(kick, part.block_begin[b], part.block_begin[b + 1], dt);
     }
   };
   if (blocks == 1) {

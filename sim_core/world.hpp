@@ -94,12 +94,13 @@ struct BodyState {
 // Everything that changes (MuJoCo's mjData). Written by World::step.
 struct State {
   // Per particle (shape: particle count). Forces and torques are written by the force pass
-  // and read by both half kicks of the next velocity-Verlet step.
+  // and read by both half kicks of the next velocity-Verlet step; they are padded to 32 bytes
+  // (PaddedVec3) for the pair pass's adds.
   std::vector<Vec3> position_m;
   std::vector<Vec3> velocity_m_per_s;
   std::vector<Vec3> angular_velocity_rad_per_s;
-  std::vector<Vec3> force_N;
-  std::vector<Vec3> torque_N_m;
+  std::vector<PaddedVec3> force_N;
+  std::vector<PaddedVec3> torque_N_m;
   // Contact history with the container and bodies, one slot per particle (and body).
   std::vector<Vec3> floor_tangential_overlap_m;
   std::vector<Vec3> cylinder_tangential_overlap_m;

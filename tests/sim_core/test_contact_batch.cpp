@@ -542,7 +542,8 @@ TEST_CASE("a batch's results add to the sums as the pair pass's lane-by-lane add
   std::uniform_int_distribution<unsigned> particle(0, kParticles - 1);
   const auto random_vec = [&] { return Vec3{u(rng), u(rng), u(rng)}; };
   for (std::size_t count = 1; count <= ContactBatch::kCapacity; ++count) {
-    std::vector<Vec3> force(kParticles), torque(kParticles), history(kSlots);
+    std::vector<PaddedVec3> force(kParticles), torque(kParticles);
+    std::vector<Vec3> history(kSlots);
     for (std::size_t p = 0; p < kParticles; ++p) {
       force[p] = random_vec();
       torque[p] = random_vec();
@@ -563,7 +564,8 @@ TEST_CASE("a batch's results add to the sums as the pair pass's lane-by-lane add
       b.torque_second_x[l] = u(rng), b.torque_second_y[l] = u(rng), b.torque_second_z[l] = u(rng);
       b.history_x[l] = u(rng), b.history_y[l] = u(rng), b.history_z[l] = u(rng);
     }
-    std::vector<Vec3> want_force = force, want_torque = torque, want_history = history;
+    std::vector<Vec3> want_force(force.begin(), force.end());
+    std::vector<Vec3> want_torque(torque.begin(), torque.end()), want_history = history;
     for (std::size_t l = 0; l < count; ++l) {
       want_history[b.history_slot[l]] = {b.history_x[l], b.history_y[l], b.history_z[l]};
       const Vec3 on_second{b.force_x[l], b.force_y[l], b.force_z[l]};
@@ -576,7 +578,7 @@ TEST_CASE("a batch's results add to the sums as the pair pass's lane-by-lane add
     }
     add_pair_results_batch(b, count, force.data(), torque.data(), history.data());
     INFO("count " << count);
-    const auto same = [](const std::vector<Vec3>& got, const std::vector<Vec3>& want) {
+    const auto same = [](const auto& got, const std::vector<Vec3>& want) {
       for (std::size_t k = 0; k < got.size(); ++k) {
         if (!same_bits(got[k].x, want[k].x) || !same_bits(got[k].y, want[k].y) ||
             !same_bits(got[k].z, want[k].z))
@@ -584,6 +586,16 @@ TEST_CASE("a batch's results add to the sums as the pair pass's lane-by-lane add
       }
       return true;
     };
+    // The padding of each sum stays zero (the 32-byte adds add a zero to it).
+    const auto padding_zero = [](const std::vector<PaddedVec3>& sums) {
+      for (const PaddedVec3& sum : sums) {
+        if (!same_bits(sum.unused, 0.0))
+          return false;
+      }
+      return true;
+    };
+    CHECK(padding_zero(force));
+    CHECK(padding_zero(torque));
     CHECK(same(force, want_force));
     CHECK(same(torque, want_torque));
     CHECK(same(history, want_history));

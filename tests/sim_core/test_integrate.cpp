@@ -18,7 +18,8 @@ namespace {
 
 struct Particles {
   std::vector<double> inv_mass, inv_inertia;
-  std::vector<Vec3> force, torque, velocity, spin, position, at_build, at_filter;
+  std::vector<PaddedVec3> force, torque;  // the force pass's sums
+  std::vector<Vec3> velocity, spin, position, at_build, at_filter;
   std::vector<double> filter_limit_sq;  // per particle; empty for one limit for all
 
   KickDriftArrays arrays(bool with_tests) {
@@ -173,6 +174,36 @@ TEST_CASE("the kick and drift test each particle against its own filter limit", 
           CHECK_FALSE(kick_drift(outside.arrays(true), begin, end, dt, ref.largest_build_sq,
                                  ref.largest_filter_sq, path)
                           .moved_active);
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("the second half kick equals velocity Verlet's per-particle formulas bit for bit",
+          "[integrate]") {
+  // half_kick (the AVX2 rows of four particles, read from the padded sums, and the scalar
+  // tail) against the kick written out per particle: the velocities and spins of the range
+  // change, nothing else does.
+  const double dt = 1e-6, half = 0.5 * dt;
+  const std::size_t n = 37;
+  for (const KickDriftPath path : {KickDriftPath::kMachine, KickDriftPath::kPortable}) {
+    for (std::size_t begin : {0u, 1u, 2u, 3u, 5u}) {
+      for (std::size_t end : {begin, begin + 1, begin + 3, begin + 4, begin + 7, n}) {
+        INFO("path " << static_cast<int>(path) << ", particles [" << begin << ", " << end << ")");
+        const Particles start = random_particles(n, static_cast<unsigned>(13 * begin + end));
+        Particles want = start;
+        for (std::size_t i = begin; i < end; ++i) {
+          want.velocity[i] += (half * want.inv_mass[i]) * want.force[i];
+          want.spin[i] += (half * want.inv_inertia[i]) * want.torque[i];
+        }
+        Particles p = start;
+        half_kick(p.arrays(false), begin, end, dt, path);
+        for (std::size_t i = 0; i < n; ++i) {
+          INFO("particle " << i);
+          CHECK(same_bits(p.velocity[i], want.velocity[i]));
+          CHECK(same_bits(p.spin[i], want.spin[i]));
+          CHECK(same_bits(p.position[i], start.position[i]));
         }
       }
     }
