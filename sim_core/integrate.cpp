@@ -93,7 +93,8 @@ WETBASE_AVX2 inline __m256d distance_sq(const Rows3& a, const Rows3& b) {
 }
 
 // Particles i to i + 3's kick; their new velocities.
-WETBASE_AVX2 inline Rows3 kick_avx2(const KickDriftArrays& a, std::size_t i, __m256d half) {
+[[gnu::always_inline]] WETBASE_AVX2 inline Rows3 kick_avx2(const KickDriftArrays& a, std::size_t i,
+                                                           __m256d half) {
   Rows3 velocity = load_rows(a.velocity_m_per_s + i);
   add_scaled(velocity, spread(_mm256_mul_pd(half, _mm256_loadu_pd(a.inv_mass_per_kg + i))),
              load_rows(a.force_N + i));
