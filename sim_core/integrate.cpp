@@ -9,14 +9,14 @@
 namespace wetbase::sim {
 
 namespace {
-// OR-ing every comparison, with no branch: the || of a scalar loop branched on each particle.
-// kPerParticle: each particle's filter limit from a.filter_limit_sq, else filter_limit_sq.
 // Particle i's kick, as every path computes it.
 inline void kick_scalar(const KickDriftArrays& a, std::size_t i, double half) {
   a.velocity_m_per_s[i] += (half * a.inv_mass_per_kg[i]) * a.force_N[i];
   a.angular_velocity_rad_per_s[i] += (half * a.inv_inertia_per_kg_m2[i]) * a.torque_N_m[i];
 }
 
+// OR-ing every comparison, with no branch: the || of a scalar loop branched on each particle.
+// kPerParticle: each particle's filter limit from a.filter_limit_sq, else filter_limit_sq.
 template <bool kPerParticle>
 DisplacementFlags kick_drift_scalar(const KickDriftArrays& a, std::size_t begin, std::size_t end,
                                     double dt_s, double build_limit_sq, double filter_limit_sq) {
