@@ -593,6 +593,21 @@ double filter_limit_sq(double half_skin_m) {
   return limit_m * limit_m;
 }
 
+// The particles' arrays that both half kicks read and write, without the displacement tests'
+// positions (null: the second half kick runs no tests; the first sets them where they match).
+KickDriftArrays kick_arrays(const Model& m, State& s) {
+  return {m.inv_mass_per_kg.data(),
+          m.inv_inertia_per_kg_m2.data(),
+          s.force_N.data(),
+          s.torque_N_m.data(),
+          s.velocity_m_per_s.data(),
+          s.angular_velocity_rad_per_s.data(),
+          s.position_m.data(),
+          nullptr,
+          nullptr,
+          nullptr};
+}
+
 // The emit of a block's own pairs, which adds to both particles' sums: the pair pass hands it
 // whole batches (add_pair_results_batch) and, where the moist pass interleaves two batches,
 // lane by lane.
@@ -1122,17 +1137,7 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   const auto phase_two = [&](std::size_t b) {
     add_surface_contacts(b, scratch_[b].batch);
     if (second_half_kick) {
-      const KickDriftArrays kick{m.inv_mass_per_kg.data(),
-                                 m.inv_inertia_per_kg_m2.data(),
-                                 s.force_N.data(),
-                                 s.torque_N_m.data(),
-                                 s.velocity_m_per_s.data(),
-                                 s.angular_velocity_rad_per_s.data(),
-                                 nullptr,
-                                 nullptr,
-                                 nullptr,
-                                 nullptr};
-      half_kick(kick, part.block_begin[b], part.block_begin[b + 1], dt);
+      half_kick(kick_arrays(m, s), part.block_begin[b], part.block_begin[b + 1], dt);
     }
   };
   if (blocks == 1) {
@@ -1195,17 +1200,12 @@ void World::step() {
   // In the force pass's blocks, so that each thread moves the particles whose forces it sums.
   PairPartition& part = partition_;
   const std::size_t blocks = part.busy.size();
-  const KickDriftArrays arrays{
-      m.inv_mass_per_kg.data(),
-      m.inv_inertia_per_kg_m2.data(),
-      s.force_N.data(),
-      s.torque_N_m.data(),
-      s.velocity_m_per_s.data(),
-      s.angular_velocity_rad_per_s.data(),
-      s.position_m.data(),
-      filter_matches ? nl.position_at_build_m.data() : nullptr,
-      filter_matches ? at_filter.data() : nullptr,
-      filter_matches && per_particle ? part.filter_limit_sq.data() : nullptr};
+  KickDriftArrays arrays = kick_arrays(m, s);
+  if (filter_matches) {
+    arrays.position_at_build_m = nl.position_at_build_m.data();
+    arrays.position_at_filter_m = at_filter.data();
+    arrays.filter_limit_sq = per_particle ? part.filter_limit_sq.data() : nullptr;
+  }
   const auto integrate = [&](std::uint32_t begin, std::uint32_t end) {
     return kick_drift(arrays, begin, end, dt, limit_sq, active_limit_sq);
   };
