@@ -42,7 +42,7 @@ if(WETBASE_SANITIZE)
   add_link_options(-fsanitize=${WETBASE_SANITIZE})
 endif()
 
-find_package(OpenMP REQUIRED)
+find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(NLopt CONFIG REQUIRED PATHS /usr/lib/x86_64-linux-gnu/cmake/nlopt_cxx NO_DEFAULT_PATH)
 find_package(SQLite3 REQUIRED)

@@ -13,10 +13,11 @@ add_library(wetbase_sim_core
   procedures.cpp
   liquid_bridge.cpp
   soil_water.cpp
+  thread_team.cpp
   vtk.cpp
 )
 target_include_directories(wetbase_sim_core PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(wetbase_sim_core PUBLIC OpenMP::OpenMP_CXX PRIVATE wetbase_warnings)
+target_link_libraries(wetbase_sim_core PUBLIC Threads::Threads PRIVATE wetbase_warnings)
 # sqrt is the hot path of the contact kernel: without errno it is one instruction, with the
 # same IEEE result.
 # No contraction into fused multiply-add: the kernel's AVX2 / AVX-512 versions must round like

@@ -75,7 +75,7 @@ CellGrid make_grid(const std::vector<Vec3>& position_m, double cell_m) {
 }  // namespace
 
 void build_neighbor_list(const std::vector<Vec3>& position_m, const std::vector<double>& radius_m,
-                         double listed_gap_m, NeighborList& list, int threads) {
+                         double listed_gap_m, NeighborList& list, ThreadTeam* team) {
   const std::size_t n = position_m.size();
   if (n >= NeighborList::kSecondFlag)
     throw std::length_error("too many particles");
@@ -88,15 +88,13 @@ void build_neighbor_list(const std::vector<Vec3>& position_m, const std::vector<
   // thread searches a range of first particles into lists of its own, joined in range order:
   // the same list on any number of threads. (In the report's drop the list is rebuilt every
   // 200 steps or so, and a search on one thread alone kept the other waiting 9 % of the time.)
-  const int chunks = std::max(1, threads);
-  std::vector<std::vector<std::uint32_t>> chunk_first(static_cast<std::size_t>(chunks));
-  std::vector<std::vector<std::uint32_t>> chunk_second(static_cast<std::size_t>(chunks));
-  const std::size_t expected = (list.first.size() + n) / static_cast<std::size_t>(chunks);
-#pragma omp parallel for num_threads(chunks) schedule(static, 1)
-  for (int chunk = 0; chunk < chunks; ++chunk) {
-    const auto c = static_cast<std::size_t>(chunk);
-    const auto begin = static_cast<std::uint32_t>(n * c / static_cast<std::size_t>(chunks));
-    const auto end = static_cast<std::uint32_t>(n * (c + 1) / static_cast<std::size_t>(chunks));
+  const std::size_t chunks = team ? team->size() : 1;
+  std::vector<std::vector<std::uint32_t>> chunk_first(chunks);
+  std::vector<std::vector<std::uint32_t>> chunk_second(chunks);
+  const std::size_t expected = (list.first.size() + n) / chunks;
+  const auto search = [&](std::size_t c) {
+    const auto begin = static_cast<std::uint32_t>(n * c / chunks);
+    const auto end = static_cast<std::uint32_t>(n * (c + 1) / chunks);
     std::vector<std::uint32_t>& firsts = chunk_first[c];
     std::vector<std::uint32_t>& seconds = chunk_second[c];
     firsts.reserve(expected);
@@ -129,7 +127,11 @@ void build_neighbor_list(const std::vector<Vec3>& position_m, const std::vector<
         seconds.push_back(j);
       }
     }
-  }
+  };
+  if (team)
+    team->run(search);
+  else
+    search(0);
   std::vector<std::uint32_t> new_first, new_second;
   {
     std::size_t total = 0;

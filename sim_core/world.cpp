@@ -6,13 +6,12 @@
 #include "sim_core/integrate.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
 #include <limits>
 #include <type_traits>
-
-#include <omp.h>
 
 #include "sim_core/contact_batch.hpp"
 #include "sim_core/contact_hertz_mindlin.hpp"
@@ -28,6 +27,11 @@
 namespace wetbase::sim {
 
 namespace {
+
+// Wall-clock seconds, for the balancer's busy times.
+double seconds_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 std::string fmt(double v) {
   return format_g(v);
@@ -308,6 +312,8 @@ World::World(const SceneDef& scene) {
   }
   s.rng.seed(scene.seed);
 
+  team_ = std::make_unique<ThreadTeam>(static_cast<std::size_t>(scene.threads));
+  block_moved_.resize(team_->size());
   rebuild_neighbors();
   compute_forces();
   // Reject scenes that start in a state the health check would stop on, naming the particle.
@@ -343,7 +349,7 @@ void World::adopt_moisture(const MoistureLaw& law) {
 
 void World::rebuild_neighbors() {
   build_neighbor_list(state_.position_m, model_.radius_m, model_.moisture_range_m + model_.skin_m,
-                      state_.neighbors, model_.scene.threads);
+                      state_.neighbors, team_.get());
   prepare_pair_pass();
   rebuild_pending_ = false;
 }
@@ -1146,17 +1152,12 @@ void World::compute_forces_with(const Moisture& law, bool second_half_kick) {
   } else {
     // The ghosts hold the state as it is now: each block packed its own after its drift (step)
     // or the split did (partition_pairs). Each block reads only its own particles and them.
-#pragma omp parallel num_threads(static_cast <int>(blocks))
-    {
-      const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
-      const std::size_t team = static_cast<std::size_t>(omp_get_num_threads());
-      for (std::size_t b = t; b < blocks; b += team) {
-        const double start_s = omp_get_wtime();
-        phase_one(b);
-        phase_two(b);
-        part.busy[b].seconds += omp_get_wtime() - start_s;
-      }
-    }
+    team_->run([&](std::size_t b) {
+      const double start_s = seconds_now();
+      phase_one(b);
+      phase_two(b);
+      part.busy[b].seconds += seconds_now() - start_s;
+    });
   }
 
   part.filter_pending = false;
@@ -1210,19 +1211,17 @@ void World::step() {
     return kick_drift(arrays, begin, end, dt, limit_sq, active_limit_sq);
   };
   if (blocks > 1) {
-#pragma omp parallel reduction(|| : moved, moved_active) num_threads(static_cast <int>(blocks))
-    {
-      const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
-      const std::size_t team = static_cast<std::size_t>(omp_get_num_threads());
-      for (std::size_t b = t; b < blocks; b += team) {
-        const double start_s = omp_get_wtime();
-        const auto [moved_b, moved_active_b] =
-            integrate(part.block_begin[b], part.block_begin[b + 1]);
-        pack_ghosts(b);
-        moved = moved || moved_b;
-        moved_active = moved_active || moved_active_b;
-        part.busy[b].seconds += omp_get_wtime() - start_s;
-      }
+    team_->run([&](std::size_t b) {
+      const double start_s = seconds_now();
+      const auto [moved_b, moved_active_b] =
+          integrate(part.block_begin[b], part.block_begin[b + 1]);
+      block_moved_[b] = {moved_b, moved_active_b};
+      pack_ghosts(b);
+      part.busy[b].seconds += seconds_now() - start_s;
+    });
+    for (const BlockFlags& f : block_moved_) {
+      moved = moved || f.moved;
+      moved_active = moved_active || f.moved_active;
     }
   } else {
     const auto [moved_all, moved_active_all] = integrate(0, static_cast<std::uint32_t>(n));
@@ -1457,9 +1456,7 @@ void World::check_health() {
     }
   };
   if (blocks > 1) {
-#pragma omp parallel for num_threads(static_cast <int>(blocks)) schedule(static, 1)
-    for (std::size_t b = 0; b < blocks; ++b)
-      scan_block(b);
+    team_->run(scan_block);
   } else {
     scan_block(0);
   }

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -10,6 +11,7 @@
 #include "sim_core/material.hpp"
 #include "sim_core/neighbor_grid.hpp"
 #include "sim_core/scene.hpp"
+#include "sim_core/thread_team.hpp"
 #include "sim_core/time_step.hpp"
 #include "sim_core/vec3.hpp"
 
@@ -348,6 +350,13 @@ class World {
   std::vector<std::vector<std::vector<double>>> body_force_terms_N_;
   Health health_;
   bool rebuild_pending_ = false;
+  // The scene's threads, one per block; every parallel pass of the world runs on it.
+  std::unique_ptr<ThreadTeam> team_;
+  // Each block's displacement tests in the step's first pass, a line each.
+  struct alignas(64) BlockFlags {
+    bool moved = false, moved_active = false;
+  };
+  std::vector<BlockFlags> block_moved_;
 };
 
 // Validates a scene; throws SceneError for the first problem found.

@@ -7,6 +7,7 @@ add_executable(wetbase_tests
   sim_core/test_moisture.cpp
   sim_core/test_geometry.cpp
   sim_core/test_determinism.cpp
+  sim_core/test_thread_team.cpp
   sim_core/test_health.cpp
   sim_core/test_load_balance.cpp
   sim_core/test_procedures.cpp
