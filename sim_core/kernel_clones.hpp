@@ -4,9 +4,10 @@
 // baseline) and chosen at run time, so that one portable binary runs the widest vectors the
 // machine has. The build turns off contraction into fused multiply-add
 // (-ffp-contract=off, sim_core/CMakeLists.txt), so every clone rounds as the scalar code does.
-// AddressSanitizer builds and other compilers get the one default version.
+// AddressSanitizer and ThreadSanitizer builds and other compilers get the one default version
+// (GCC's TSan instruments the clones' resolvers, which run before it is initialised).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(__SANITIZE_ADDRESS__)
+    !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
 #define WETBASE_KERNEL_CLONES \
   __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
