@@ -75,7 +75,7 @@ CellGrid make_grid(const std::vector<Vec3>& position_m, double cell_m) {
 }  // namespace
 
 void build_neighbor_list(const std::vector<Vec3>& position_m, const std::vector<double>& radius_m,
-                         double listed_gap_m, NeighborList& list, ThreadTeam* team) {
+                         double listed_gap_m, NeighborList& list, ThreadTeam& team) {
   const std::size_t n = position_m.size();
   if (n >= NeighborList::kSecondFlag)
     throw std::length_error("too many particles");
@@ -88,7 +88,7 @@ void build_neighbor_list(const std::vector<Vec3>& position_m, const std::vector<
   // thread searches a range of first particles into lists of its own, joined in range order:
   // the same list on any number of threads. (In the report's drop the list is rebuilt every
   // 200 steps or so, and a search on one thread alone kept the other waiting 9 % of the time.)
-  const std::size_t chunks = team ? team->size() : 1;
+  const std::size_t chunks = team.size();
   std::vector<std::vector<std::uint32_t>> chunk_first(chunks);
   std::vector<std::vector<std::uint32_t>> chunk_second(chunks);
   const std::size_t expected = (list.first.size() + n) / chunks;
@@ -128,10 +128,7 @@ void build_neighbor_list(const std::vector<Vec3>& position_m, const std::vector<
       }
     }
   };
-  if (team)
-    team->run(search);
-  else
-    search(0);
+  team.run(search);
   std::vector<std::uint32_t> new_first, new_second;
   {
     std::size_t total = 0;

@@ -44,9 +44,8 @@ struct NeighborList {
 
 // Rebuilds `list` for the given particles, listing pairs whose surface gap is below
 // `listed_gap_m`, and carries the tangential history of every pair that stays listed. The
-// search runs on `team`'s threads (on the caller's alone without one); the list is the same on
-// any number.
+// search runs on `team`'s threads; the list is the same on any number.
 void build_neighbor_list(const std::vector<Vec3>& position_m, const std::vector<double>& radius_m,
-                         double listed_gap_m, NeighborList& list, ThreadTeam* team = nullptr);
+                         double listed_gap_m, NeighborList& list, ThreadTeam& team);
 
 }  // namespace wetbase::sim

@@ -54,17 +54,16 @@ ThreadTeam::ThreadTeam(std::size_t members) : errors_(members < 1 ? 1 : members)
     for (std::size_t member = 1; member <= workers; ++member)
       workers_.emplace_back([this, member] { work(member); });
   } catch (...) {
-    // Stop those already started before the exception leaves the constructor.
-    stopping_ = true;
-    generation_.value.fetch_add(1, std::memory_order_release);
-    generation_.value.notify_all();
-    for (std::thread& t : workers_)
-      t.join();
+    stop_workers();  // those already started, before the exception leaves the constructor
     throw;
   }
 }
 
 ThreadTeam::~ThreadTeam() {
+  stop_workers();
+}
+
+void ThreadTeam::stop_workers() {
   stopping_ = true;
   generation_.value.fetch_add(1, std::memory_order_release);
   generation_.value.notify_all();

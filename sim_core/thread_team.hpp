@@ -45,6 +45,8 @@ class ThreadTeam {
   using Erased = void (*)(void*, std::size_t);
   void run_erased(Erased task, void* context);
   void work(std::size_t member);
+  // Wakes every worker to return and joins it.
+  void stop_workers();
 
   // Each counter on a line of its own: the master writes `generation`, the workers `finished`.
   struct alignas(64) Counter {

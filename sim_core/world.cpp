@@ -349,7 +349,7 @@ void World::adopt_moisture(const MoistureLaw& law) {
 
 void World::rebuild_neighbors() {
   build_neighbor_list(state_.position_m, model_.radius_m, model_.moisture_range_m + model_.skin_m,
-                      state_.neighbors, team_.get());
+                      state_.neighbors, *team_);
   prepare_pair_pass();
   rebuild_pending_ = false;
 }
@@ -1455,11 +1455,7 @@ void World::check_health() {
       }
     }
   };
-  if (blocks > 1) {
-    team_->run(scan_block);
-  } else {
-    scan_block(0);
-  }
+  team_->run(scan_block);  // one member per block; a team of one runs it here
   std::uint32_t non_finite = kNoParticle;
   WorstContact worst_found;
   for (const HealthScan& hs : scans) {

@@ -179,7 +179,7 @@ TEST_CASE("the neighbour list holds every pair within reach, built on any number
     INFO(threads << " thread(s)");
     ThreadTeam team(static_cast<std::size_t>(threads));
     NeighborList list;
-    build_neighbor_list(x, r, gap, list, &team);
+    build_neighbor_list(x, r, gap, list, team);
     CHECK(list.first == first);
     CHECK(list.second == second);
     for (std::size_t k = 0; k < list.size(); ++k)
@@ -187,7 +187,7 @@ TEST_CASE("the neighbour list holds every pair within reach, built on any number
     const NeighborList before = list;
     std::vector<Vec3> moved = x;
     moved[0].x += 0.5 * gap;  // some of particle 0's pairs may leave, the others stay
-    build_neighbor_list(moved, r, gap, list, &team);
+    build_neighbor_list(moved, r, gap, list, team);
     std::map<std::pair<std::uint32_t, std::uint32_t>, double> history_before;
     for (std::size_t q = 0; q < before.size(); ++q)
       history_before[{before.first[q], before.second[q]}] = before.tangential_overlap_m[q].x;
