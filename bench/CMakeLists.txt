@@ -1,5 +1,5 @@
 # Benchmarks run through `wetbase bench` (service/cmd_bench.cpp) on the named scenes of
-# sim_core/named_scenes.hpp; scripts and committed results live here.
+# sim_core/virtual_tests/named_scenes.hpp; scripts and committed results live here.
 
 # The machine's cost of passing data between two CPUs (docs/performance.md).
 find_package(Threads REQUIRED)

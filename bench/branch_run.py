@@ -22,7 +22,7 @@ It copies RUN_DIR to BRANCH_DIR and edits the copy's definition and progress:
   procedure.json  time_step_s = TIME_STEP_S; lwd.min_ and max_measured_cycles (or dcp.blows) K
                   more than were run; the settle tolerances x F
   progress.json   the stage back to the load cycles or blows (LwdStage kLwdCycles, DcpStage
-                  kDcpBlows in sim_core/procedures.cpp), so that the resumed run does exactly
+                  kDcpBlows in sim_core/virtual_tests/procedures.cpp), so that the resumed run does exactly
                   K more
 The state is velocity Verlet's at a whole step (positions, velocities and forces at t), so a new
 step from there on is consistent; the time is accumulated, not step x dt. Then run
@@ -37,7 +37,7 @@ import os
 import shutil
 import sys
 
-# sim_core/procedures.cpp: enum LwdStage { kLwdCompaction, kLwdLidRemoval, kLwdPlacement,
+# sim_core/virtual_tests/procedures.cpp: enum LwdStage { kLwdCompaction, kLwdLidRemoval, kLwdPlacement,
 # kLwdCycles, kLwdHold, kLwdDone }; enum DcpStage { kDcpCompaction, kDcpPlacement, kDcpBlows,
 # kDcpHold, kDcpDone }. (repeat stage, done stage) by test.
 STAGES = {"lwd": (3, 5), "dcp": (2, 4)}

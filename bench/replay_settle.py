@@ -4,7 +4,7 @@
 
 Usage: replay_settle.py RUN_DIR [PHASE]
 
-The run's settle monitor (sim_core/settle.hpp) averages the bed's mean height and mean speed
+The run's settle monitor (sim_core/virtual_tests/settle.hpp) averages the bed's mean height and mean speed
 |v| over 10 ms windows of 1 ms sub-samples and calls the bed settled when, between successive
 windows, the height changes by less than 1 mm/s and the speed by less than 1 mm/s^2. The
 report's PFC macro tracks the mean vertical velocity instead (dp_avgv). The history holds the

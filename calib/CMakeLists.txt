@@ -7,6 +7,7 @@ add_library(wetbase_calib
   dem_fit.cpp
   least_squares.cpp
   predict.cpp
+  soil_water.cpp
 )
 target_include_directories(wetbase_calib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(wetbase_calib PUBLIC Eigen3::Eigen NLopt::nlopt_cxx PRIVATE wetbase_warnings)

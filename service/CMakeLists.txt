@@ -11,7 +11,7 @@ add_library(wetbase_service_lib
 )
 target_include_directories(wetbase_service_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(wetbase_service_lib
-  PUBLIC wetbase_sim_core wetbase_calib wetbase_db nlohmann_json::nlohmann_json
+  PUBLIC wetbase_virtual_tests wetbase_calib wetbase_db nlohmann_json::nlohmann_json
   PRIVATE wetbase_warnings)
 
 add_executable(wetbase main.cpp)

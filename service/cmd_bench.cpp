@@ -9,8 +9,8 @@
 #include "service/scene_json.hpp"
 #include "service/summary.hpp"
 #include "sim_core/contact_batch.hpp"
-#include "sim_core/measure.hpp"
-#include "sim_core/named_scenes.hpp"
+#include "sim_core/virtual_tests/measure.hpp"
+#include "sim_core/virtual_tests/named_scenes.hpp"
 
 namespace wetbase::service {
 

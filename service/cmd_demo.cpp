@@ -3,9 +3,9 @@
 
 #include "service/commands.hpp"
 #include "service/summary.hpp"
-#include "sim_core/measure.hpp"
-#include "sim_core/named_scenes.hpp"
-#include "sim_core/settle.hpp"
+#include "sim_core/virtual_tests/measure.hpp"
+#include "sim_core/virtual_tests/named_scenes.hpp"
+#include "sim_core/virtual_tests/settle.hpp"
 
 namespace wetbase::service {
 

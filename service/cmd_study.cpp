@@ -14,8 +14,8 @@
 #include "service/commands.hpp"
 #include "service/scene_json.hpp"
 #include "service/summary.hpp"
-#include "sim_core/named_scenes.hpp"
-#include "sim_core/procedures.hpp"
+#include "sim_core/virtual_tests/named_scenes.hpp"
+#include "sim_core/virtual_tests/procedures.hpp"
 
 namespace wetbase::service {
 namespace {

@@ -9,8 +9,8 @@
 #include <sstream>
 #include <type_traits>
 
-#include "sim_core/generate.hpp"
-#include "sim_core/soil_water.hpp"
+#include "sim_core/virtual_tests/generate.hpp"
+#include "calib/soil_water.hpp"
 #include "sim_core/world.hpp"
 
 namespace wetbase::service {
@@ -302,7 +302,7 @@ MoistureInput parse_moisture_input(const json& j,
     out.law = su;
   } else if (law == "composition") {
     // Model II: Gupta-Larson suction of the fine mixture, scaled to the DEM by eq 18.
-    sim::SoilComposition c;
+    calib::SoilComposition c;
     if (!r.has("moisture_vol_pct"))
       throw InputError("moisture.moisture_vol_pct", "is required: in (0, 100) %");
     const double moisture = r.positive("moisture_vol_pct", 0.0, 100.0, "in (0, 100) %");
@@ -315,11 +315,11 @@ MoistureInput parse_moisture_input(const json& j,
     c.bulk_density_g_per_cm3 =
         r.number("bulk_density_g_per_cm3", 1.6, 0.5, 2.65, "in [0.5, 2.65] g/cm^3");
     const double ratio = r.positive("dem_to_prototype_size_ratio",
-                                    sim::kReportDemToPrototypeSizeRatio, 1e4, "in (0, 1e4]");
+                                    calib::kReportDemToPrototypeSizeRatio, 1e4, "in (0, 1e4]");
     const bool suspect = r.boolean("include_suspect_rows", false);
-    sim::SuctionEstimate est;
+    calib::SuctionEstimate est;
     try {
-      est = sim::suction_from_moisture(sim::load_gupta_larson(gupta_larson_path()), c,
+      est = calib::suction_from_moisture(calib::load_gupta_larson(gupta_larson_path()), c,
                                        moisture / 100.0, suspect);
     } catch (const std::invalid_argument& e) {
       throw InputError("moisture.moisture_vol_pct", e.what());
@@ -327,7 +327,7 @@ MoistureInput parse_moisture_input(const json& j,
       throw InputError("moisture.law", e.what());
     }
     sim::SuctionMoisture su;
-    su.suction_Pa = 1e3 * sim::dem_suction_kPa(est.suction_kPa, ratio);
+    su.suction_Pa = 1e3 * calib::dem_suction_kPa(est.suction_kPa, ratio);
     out.derived = {{"prototype_suction_kPa", est.suction_kPa},
                    {"suction_kPa", su.suction_Pa / 1e3},
                    {"sand_pct", c.sand_pct},

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "calib/translation.hpp"
-#include "sim_core/procedures.hpp"
+#include "sim_core/virtual_tests/procedures.hpp"
 #include "sim_core/scene.hpp"
 
 namespace wetbase::service {

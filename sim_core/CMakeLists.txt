@@ -1,3 +1,6 @@
+# The DEM engine: World (Model + State), contact and moisture laws, walls and bodies, the
+# neighbour grid, the integrator, the thread team, checkpoints. It links nothing of ours
+# (tests/CMakeLists.txt builds wetbase_engine_tests against it alone).
 add_library(wetbase_sim_core
   material.cpp
   contact_batch.cpp
@@ -8,13 +11,8 @@ add_library(wetbase_sim_core
   world.cpp
   load_balance.cpp
   checkpoint.cpp
-  generate.cpp
-  named_scenes.cpp
-  procedures.cpp
   liquid_bridge.cpp
-  soil_water.cpp
   thread_team.cpp
-  vtk.cpp
 )
 target_include_directories(wetbase_sim_core PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(wetbase_sim_core PUBLIC Threads::Threads PRIVATE wetbase_warnings)
@@ -29,3 +27,5 @@ target_compile_options(wetbase_sim_core PRIVATE -fno-math-errno -ffp-contract=of
 # never enabled in wetbase, and rounding is unchanged.
 set_source_files_properties(contact_batch.cpp integrate.cpp liquid_bridge.cpp PROPERTIES COMPILE_OPTIONS
                             -fno-trapping-math)
+
+add_subdirectory(virtual_tests)

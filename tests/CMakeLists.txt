@@ -10,14 +10,14 @@ add_executable(wetbase_tests
   sim_core/test_thread_team.cpp
   sim_core/test_health.cpp
   sim_core/test_load_balance.cpp
-  sim_core/test_procedures.cpp
   sim_core/test_liquid_bridge.cpp
-  sim_core/test_soil_water.cpp
   sim_core/test_stability.cpp
-  sim_core/test_bench_scenes.cpp
   sim_core/test_integrate.cpp
-  sim_core/test_generate.cpp
+  sim_core/virtual_tests/test_procedures.cpp
+  sim_core/virtual_tests/test_bench_scenes.cpp
+  sim_core/virtual_tests/test_generate.cpp
   calib/test_translation.cpp
+  calib/test_soil_water.cpp
   calib/test_targets.cpp
   calib/test_dem_fit.cpp
   calib/test_predict.cpp

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "service/scene_json.hpp"
-#include "sim_core/procedures.hpp"
+#include "sim_core/virtual_tests/procedures.hpp"
 
 using nlohmann::json;
 using wetbase::sim::PresetFigures;

@@ -9,7 +9,7 @@
 
 #include "sim_core/liquid_bridge.hpp"
 #include "sim_core/moisture.hpp"
-#include "sim_core/named_scenes.hpp"
+#include "sim_core/virtual_tests/named_scenes.hpp"
 #include "tests/sim_core/fixtures.hpp"
 
 using namespace wetbase::test;

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "sim_core/generate.hpp"
+#include "sim_core/virtual_tests/generate.hpp"
 #include "sim_core/moisture.hpp"
 #include "tests/sim_core/fixtures.hpp"
 

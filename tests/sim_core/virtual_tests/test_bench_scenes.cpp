@@ -3,8 +3,8 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 
-#include "sim_core/measure.hpp"
-#include "sim_core/named_scenes.hpp"
+#include "sim_core/virtual_tests/measure.hpp"
+#include "sim_core/virtual_tests/named_scenes.hpp"
 #include "sim_core/rigid_bodies.hpp"
 
 using namespace wetbase::sim;

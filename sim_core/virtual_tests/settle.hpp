@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "sim_core/measure.hpp"
+#include "sim_core/virtual_tests/measure.hpp"
 #include "sim_core/world.hpp"
 
 namespace wetbase::sim {

@@ -1,11 +1,11 @@
-#include "sim_core/vtk.hpp"
+#include "sim_core/virtual_tests/vtk.hpp"
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
-#include "sim_core/procedures.hpp"
+#include "sim_core/virtual_tests/procedures.hpp"
 
 namespace wetbase::sim {
 

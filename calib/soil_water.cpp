@@ -1,6 +1,4 @@
-#include "sim_core/soil_water.hpp"
-
-#include "sim_core/format.hpp"
+#include "calib/soil_water.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -8,11 +6,14 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace wetbase::sim {
+namespace wetbase::calib {
 namespace {
 
+// Four significant digits, for error messages.
 std::string format(double v) {
-  return format_g(v, 4);
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
 }
 
 }  // namespace
@@ -138,4 +139,4 @@ SuctionEstimate suction_from_moisture(const GuptaLarsonTable& table, const SoilC
       " %)");
 }
 
-}  // namespace wetbase::sim
+}  // namespace wetbase::calib

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <fstream>
 
-#include "sim_core/soil_water.hpp"
+#include "calib/soil_water.hpp"
 
-using namespace wetbase::sim;
+using namespace wetbase::calib;
 
 namespace {
 

@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-namespace wetbase::sim {
+namespace wetbase::calib {
 
 // Moisture Model II (report chapter 6): the Gupta & Larson (1979) regression (eq 15)
 //   theta_v = a %sand + b %silt + c %clay + d %OM + e rho_b      (theta_v in cm3/cm3)
@@ -57,4 +57,4 @@ inline double dem_suction_kPa(double prototype_suction_kPa, double dem_to_protot
   return prototype_suction_kPa * dem_to_prototype_size_ratio;
 }
 
-}  // namespace wetbase::sim
+}  // namespace wetbase::calib

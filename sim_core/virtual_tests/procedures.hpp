@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "sim_core/generate.hpp"
+#include "sim_core/virtual_tests/generate.hpp"
 #include "sim_core/moisture.hpp"
 #include "sim_core/scene.hpp"
-#include "sim_core/settle.hpp"
+#include "sim_core/virtual_tests/settle.hpp"
 #include "sim_core/world.hpp"
 
 namespace wetbase::sim {

@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <string>
 
-#include "sim_core/generate.hpp"
+#include "sim_core/virtual_tests/generate.hpp"
 #include "sim_core/scene.hpp"
 #include "sim_core/world.hpp"
 

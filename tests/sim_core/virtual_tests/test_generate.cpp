@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "sim_core/generate.hpp"
+#include "sim_core/virtual_tests/generate.hpp"
 
 using namespace wetbase::sim;
 

@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <numbers>
 
-#include "sim_core/measure.hpp"
-#include "sim_core/procedures.hpp"
+#include "sim_core/virtual_tests/measure.hpp"
+#include "sim_core/virtual_tests/procedures.hpp"
 #include "sim_core/rigid_bodies.hpp"
 #include "tests/sim_core/fixtures.hpp"
 

@@ -1,4 +1,4 @@
-#include "sim_core/generate.hpp"
+#include "sim_core/virtual_tests/generate.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "sim_core/named_scenes.hpp"
+#include "sim_core/virtual_tests/named_scenes.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -6,9 +6,9 @@
 #include <filesystem>
 
 #include "sim_core/hash.hpp"
-#include "sim_core/measure.hpp"
-#include "sim_core/procedures.hpp"
-#include "sim_core/settle.hpp"
+#include "sim_core/virtual_tests/measure.hpp"
+#include "sim_core/virtual_tests/procedures.hpp"
+#include "sim_core/virtual_tests/settle.hpp"
 #include "sim_core/version.hpp"
 
 namespace wetbase::sim {

@@ -1,4 +1,4 @@
-#include "sim_core/procedures.hpp"
+#include "sim_core/virtual_tests/procedures.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -10,9 +10,9 @@
 #include <random>
 
 #include "sim_core/hash.hpp"
-#include "sim_core/measure.hpp"
+#include "sim_core/virtual_tests/measure.hpp"
 #include "sim_core/version.hpp"
-#include "sim_core/vtk.hpp"
+#include "sim_core/virtual_tests/vtk.hpp"
 
 namespace wetbase::sim {
 
