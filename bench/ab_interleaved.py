@@ -4,19 +4,19 @@
 Usage: ab_interleaved.py BINARY_A BINARY_B [--steps N] [--threads T] [--rounds R]
                          [--slice S] [--bench-args "..."]
 
-On a shared VM the speed of a core changes by 15-40 % from one run to the next, and two
-runs side by side on two cores drift apart as much (docs/performance.md), so alternating whole
-runs cannot resolve a change of a few per cent. Here both benches run at once on the same
-core(s) and take turns: one is stopped (SIGSTOP) while the other runs for a slice of S seconds
-(0.05 by default), so both see the same machine at the same moments. Each reports its timed
-steps per CPU second (`particle_steps_per_cpu_s`: the CPU time excludes the slices it was
-stopped). The rounds alternate which binary starts. One thread runs on CPU 1, more threads on
-all CPUs.
+On a shared VM the speed of a core changes by 15-40 % from one run to the next, and two runs
+side by side on two cores drift apart as much (docs/decisions.md#interleaved-ab), so
+alternating whole runs cannot resolve a change of a few per cent. Here both benches run at once
+on the same core(s) and take turns: one is stopped (SIGSTOP) while the other runs for a slice
+of S seconds (0.05 by default), so both see the same machine at the same moments. Each reports
+its timed steps per CPU second (`particle_steps_per_cpu_s`: the CPU time excludes the slices it
+was stopped). The rounds alternate which binary starts. One thread runs on CPU 1, more threads
+on all CPUs.
 
 Prints each round's figures (1e6 particle-steps per CPU second), B / A and both state hashes,
 then the median of B / A. Binaries that compute the same thing must print the same hash.
 Two copies of one binary gave medians 1.000 and 1.001, single rounds 0.98-1.02, on the
-2-core AMD EPYC VM (docs/performance.md).
+2-core AMD EPYC VM (bench/journal/measuring.md).
 """
 import argparse
 import json

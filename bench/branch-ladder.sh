@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # More load cycles (LWD) or blows (DCP) of a finished run at each of several steps, one after
-# another on 1 thread (docs/accuracy.md, "The report LWD's step error on one load cycle").
+# another on 1 thread (docs/accuracy.md, "Branched cycles and blows").
 # Usage: bench/branch-ladder.sh [--cycles K] [--settle-factor F] RUN_DIR OUT_DIR TAG DT...
 # Branches go to OUT_DIR/TAG-dtDT, each with its result.json; the options go to
 # bench/branch_run.py. Then bench/branch_traces.py OUT_DIR/TAG-dtBASE OUT_DIR/TAG-dt...

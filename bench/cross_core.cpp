@@ -1,5 +1,5 @@
 // What it costs this machine to pass data between its two CPUs, the cost a two-thread step
-// pays at its barriers and for its ghosts (docs/performance.md, "Where two threads lose").
+// pays at its barriers and for its ghosts (docs/decisions.md#ghost-packing).
 //
 //   build/bench/wetbase_cross_core [KIB]
 //

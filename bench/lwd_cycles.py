@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Splits each LWD cycle of a run's history.csv into what the plate did (docs/validation.md).
+"""Splits each LWD cycle of a run's history.csv into what the plate did
+(bench/journal/validation-runs.md).
 
 Usage: lwd_cycles.py RUN_DIR [PULSE_S]
 

@@ -11,7 +11,8 @@
 #   on the same core(s) every 50 ms, each timed per CPU second (bench/liggghts/interleaved.py;
 #   writes bench/results/vs-liggghts-interleaved.csv).
 #   Both codes run with glibc's huge-page tunables, the ones wetbase starts itself with
-#   (service/main.cpp; docs/performance.md), so that neither has a page size the other lacks;
+#   (service/main.cpp; docs/decisions.md#huge-pages), so that neither has a page size the
+#   other lacks;
 #   a GLIBC_TUNABLES already set is used for both as it is.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -57,8 +57,8 @@ Documentation: README.md, docs/step.md, docs/scene-format.md
 
 // The engine's arrays in transparent huge pages. Debian's default (THP `madvise`) gives them only
 // to memory that asks, and the pair pass reads particles scattered through some 10 MB, a TLB
-// miss per 4 KiB page: with them the dense bed ran 1.010-1.016x on one thread and the plate's
-// loading 1.013x (docs/performance.md), the same bits. glibc asks for them when its tunable says so
+// miss per 4 KiB page: with them the pair pass runs faster, with the same bits
+// (docs/decisions.md#huge-pages). glibc asks for them when its tunable says so
 // (2.35 and later; older ones ignore it), with the large arrays taken from its heap, which it
 // advises as it grows, instead of each mapped on its own. It reads its tunables only as a
 // process starts, so a command that simulates starts the binary once more with them set.

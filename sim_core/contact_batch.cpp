@@ -354,9 +354,9 @@ WETBASE_AVX2 void gather_transposed(ContactBatch& b, std::size_t count, const Pa
 #endif
 
 // Which fill the machine runs. AMD's hardware gathers are microcoded: on Zen 3 (EPYC, family
-// 0x19) the AVX2 gathers took 42 % of the dense bed's time and the portable copy ran it faster,
-// and the transposed loads faster still (docs/performance.md); so AMD machines fill without the
-// gathers. On Intel the AVX-512 gathers beat the copy by about 4 %.
+// 0x19) the AVX2 gathers were the dense bed's largest cost, the portable copy ran it faster and
+// the transposed loads faster still; so AMD machines fill without the gathers. On Intel the
+// AVX-512 gathers beat the copy (docs/decisions.md#fill-per-machine).
 PairGather machine_gather() {
 #ifdef WETBASE_X86_INTRINSICS
   if (__builtin_cpu_is("amd"))
@@ -600,8 +600,7 @@ struct LaneLaw {
 // lane_law over a batch, stored lane by lane: the law's passes first run this loop, whose square
 // roots are independent from lane to lane, then their own, so that out-of-order execution
 // overlaps the lanes' chains of square roots and divisions instead of waiting on each in turn
-// (docs/performance.md, "The law's chains in loops of their own"). The same arithmetic, so the
-// same bits.
+// (docs/decisions.md#law-chains). The same arithmetic, so the same bits.
 struct LaneLaws {
   alignas(64) double normal_force[ContactBatch::kCapacity];
   alignas(64) double max_tangential[ContactBatch::kCapacity];
@@ -842,9 +841,9 @@ void hertz_mindlin_batch(ContactBatch& b, std::size_t count, double friction, do
   // whole to the exact law (the pair order is spatial, so neighbouring batches are alike): with
   // each of the law's chains of square roots in a loop of its own (LaneLaws), the exact law
   // costs about what the sticking pass does, so packing even a few lanes to evaluate them again
-  // costs more than it saves. Swept on the AVX-512 and AVX2 clones, this beat a share of 1 in
-  // 20, 1 in 10 and 2 in 5 near-limit lanes and ran as fast as every batch exact
-  // (docs/performance.md, "The law's chains in loops of their own"). A settled bed at rest,
+  // costs more than it saves. Swept on the AVX-512 and AVX2 clones, this beat every share of
+  // near-limit lanes tried for packing and ran as fast as every batch exact
+  // (docs/decisions.md#coulomb-path). A settled bed at rest,
   // with no lane near the limit, keeps the sticking pass. Every path gives the same bits.
   thread_local bool last_had_near_limit = false;
   alignas(64) double near_limit[ContactBatch::kCapacity];
@@ -868,9 +867,9 @@ void hertz_mindlin_batch(ContactBatch& b, std::size_t count, double friction, do
   pack_law_lanes(packed, b, lanes, near);
   // Rounded up to whole vectors of eight lanes (the AVX-512 clone's width, two of the AVX2
   // clone's), so that the exact law has no tail loop: with about 12 such lanes in a batch, the
-  // tails of four lanes and fewer took 28 % of the exact pass's samples in the lwd-cycle scene,
-  // lane by lane. The padding lanes are gaps (overlap 0) holding an earlier batch's finite
-  // inputs; their outputs are never read back.
+  // tails of four lanes and fewer, lane by lane, were a large share of the exact pass in the
+  // lwd-cycle scene (docs/decisions.md#coulomb-path). The padding lanes are gaps (overlap 0)
+  // holding an earlier batch's finite inputs; their outputs are never read back.
   const std::size_t whole = (near + 7) / 8 * 8;
   for (std::size_t k = near; k < whole; ++k)
     packed.overlap_m[k] = 0.0;
@@ -925,8 +924,8 @@ WETBASE_AVX512 inline __m256d lane_of(const EightLanes& v, int k) {
 // sum += add (or -= where subtract) for one padded sum: x, y, z and the unused fourth double
 // (add's is 0, so it stays 0) by one aligned 32-byte load and store. A lane's next sum to the
 // same particle takes the stored value by store-to-load forwarding, which a masked store of
-// an unpadded Vec3 defeated (12 % slower); a 16-byte and an 8-byte load and store, as the
-// scalar code does on an unpadded Vec3, took 1.4x as long as this (docs/performance.md).
+// an unpadded Vec3 defeated; a 16-byte and an 8-byte load and store, as the scalar code does on
+// an unpadded Vec3, are slower still (docs/decisions.md#padded-sums).
 WETBASE_AVX512 inline void add_xyz(PaddedVec3* sum, __m256d add, bool subtract) {
   double* d = &sum->x;
   const __m256d old = _mm256_load_pd(d);

@@ -132,7 +132,7 @@ std::uint64_t spread_bits(std::uint64_t v) {
 // each take one) is a compact region: bounded by about vertical planes with the slabs, and
 // about horizontal planes without them in a column taller than wide, whose key's top bits are
 // height bits. A drop compresses the column mostly vertically, so the settled bed keeps both
-// (docs/performance.md, "Blocks split by vertical planes").
+// (docs/decisions.md#particle-order).
 void sort_spatially(std::vector<ParticleDef>& particles, double cell_m,
                     std::optional<double> vertical_split_x_m) {
   if (particles.empty())

@@ -38,7 +38,7 @@ DisplacementFlags kick_drift_scalar(const KickDriftArrays& a, std::size_t begin,
 #ifdef WETBASE_X86_INTRINSICS
 // Intrinsics, because GCC 12 leaves the fused loop above scalar (the tests' sums of three
 // interleaved components), and split into a vectorised kick and a second pass for the tests it
-// rereads the positions (docs/performance.md: 1.005 against 1.010 scalar and 1.025 this way).
+// rereads the positions, which ran slower than this one pass (docs/decisions.md#avx2-kick).
 
 // Four particles' Vec3s are three registers, in memory order: (x0 y0 z0 x1) (y1 z1 x2 y2)
 // (z2 x3 y3 z3).

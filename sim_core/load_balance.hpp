@@ -10,10 +10,9 @@ namespace wetbase::sim {
 // A window long enough that a block's time per unit of work is well above the clock's and the
 // scheduler's noise (about 1 s of work on the report bed), and a threshold that leaves the
 // split alone for noise (1.01 re-split for it) but not for a lasting imbalance of a few per
-// cent: 1.02 ran the benches 1.5 % faster than 1.05, 21 of 26 alternating pairs
-// (docs/performance.md). Each block's rate is the median of its steps', not the window's sum:
-// the VM preempts a thread for milliseconds a few times a second, and one such step in one
-// block moved the sum by about 1 %, and with it the split.
+// cent, which a looser one (1.05) left in place. Each block's rate is the median of its steps',
+// not the window's sum: the VM preempts a thread for milliseconds a few times a second, and one
+// such step in one block moved the sum, and with it the split (docs/decisions.md#load-balance).
 constexpr std::uint64_t kRebalanceWindowSteps = 1000;
 constexpr double kRebalanceThreshold = 1.02;
 // A block timed in fewer of the window's steps than this is not judged.

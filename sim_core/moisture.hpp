@@ -119,7 +119,8 @@ LiquidBridgeMoisture liquid_bridge_law(const LiquidBridgeSpec& spec,
 
 #ifdef WETBASE_DRY_ONLY
 // Benchmark-only build (cmake -DWETBASE_DRY_ONLY=ON): no moisture law compiled in, to show
-// that the dry kernel is as fast with the moisture laws present (docs/performance.md).
+// that the dry kernel is as fast with the moisture laws present
+// (docs/decisions.md#moisture-variant).
 using MoistureLaw = std::variant<NoMoisture>;
 #else
 using MoistureLaw =

@@ -87,7 +87,8 @@ void build_neighbor_list(const std::vector<Vec3>& position_m, const std::vector<
   // Candidate pairs per particle, j > i, sorted by j so the list is ordered by (i, j). Each
   // thread searches a range of first particles into lists of its own, joined in range order:
   // the same list on any number of threads. (In the report's drop the list is rebuilt every
-  // 200 steps or so, and a search on one thread alone kept the other waiting 9 % of the time.)
+  // 200 steps or so, and a search on one thread alone kept the other waiting:
+  // docs/decisions.md#parallel-list-search.)
   const std::size_t chunks = team.size();
   std::vector<std::vector<std::uint32_t>> chunk_first(chunks);
   std::vector<std::vector<std::uint32_t>> chunk_second(chunks);

@@ -23,7 +23,7 @@ namespace wetbase::sim {
 // when settled (SettleMonitor) or at its cap and records which.
 
 // How the loose particles start: suspended in a tall column (the report) or packed loosely
-// just above the floor (faster; see docs/validation.md for its effect on the packing).
+// just above the floor (faster; its effect on the packing: docs/decisions.md#quick-compact-start).
 struct SpecimenDef {
   std::string mixture_name = "mono10";
   std::vector<SizeClass> mixture = mono10_mixture();
@@ -255,7 +255,8 @@ struct TestResult {
   std::vector<double> peak_deflections_um;
   // Report eq 3 reads Delta as "the peak deflection during loading": the plate's lowest point
   // from the cycle's start to one settle window after the pulse, without the sinking under its
-  // own weight that can follow (docs/validation.md). Mean of the same cycles and eq 3 with it.
+  // own weight that can follow (docs/decisions.md#loading-deflection). Mean of the same cycles
+  // and eq 3 with it.
   std::vector<double> loading_peak_deflections_um;
   double loading_deflection_um = 0.0;
   double loading_modulus_MPa = 0.0;

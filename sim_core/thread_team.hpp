@@ -13,10 +13,10 @@ namespace wetbase::sim {
 
 // The engine's threads: a fixed team whose members each run one task per pass, the calling
 // thread as member 0. A two-thread step is two passes of 20-280 us with a few us of serial code
-// between them; a libgomp region cost 6.1 us on this VM for 3.2 us of work, this team's design
-// 3.8-4.0 (docs/performance.md). So a member that waits spins first (kSpinSeconds, yielding its
-// core after kPureSpinSeconds in case the partner it waits for shares it: more threads than
-// cores, as when tests run side by side), and only then sleeps.
+// between them; a libgomp region's start and end cost more than the work of such a short pass,
+// a spinning team of this design less (docs/decisions.md#thread-team). So a member that waits spins
+// first (kSpinSeconds, yielding its core after kPureSpinSeconds in case the partner it waits for
+// shares it: more threads than cores, as when tests run side by side), and only then sleeps.
 class ThreadTeam {
  public:
   // A team of `members` threads in all (at least 1): members - 1 are started here.

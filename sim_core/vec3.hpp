@@ -33,9 +33,9 @@ struct Vec3 {
 
 // A Vec3 padded to 32 bytes and aligned on them, its fourth double unused (zero): the
 // particles' force and torque sums, so that the pair pass adds a pair's result to a sum with
-// one 32-byte load and store instead of a 16-byte and an 8-byte one (docs/performance.md, "The
-// sums padded to 32 bytes"). Not derived from Vec3, so that no PaddedVec3* turns silently into
-// a Vec3* that strides 24 bytes.
+// one 32-byte load and store instead of a 16-byte and an 8-byte one
+// (docs/decisions.md#padded-sums). Not derived from Vec3, so that no PaddedVec3* turns silently
+// into a Vec3* that strides 24 bytes.
 struct alignas(32) PaddedVec3 {
   double x = 0.0;
   double y = 0.0;

@@ -179,10 +179,10 @@ TEST_CASE(
     "examples/report-lwd|dcp-fast.json are the report presets with only the step and "
     "impacts changed",
     "[scene_json]") {
-  // The candidate faster numerics of docs/accuracy.md: twice the automatic step and, for the
-  // LWD, compaction impacts that end when settled (at least 0.25 s, as the DCP's already do).
-  // Everything else must be the preset's, or their comparison with the preset's runs would
-  // measure more than those knobs.
+  // The candidate faster numerics of bench/journal/accuracy-report-runs.md: twice the automatic
+  // step and, for the LWD, compaction impacts that end when settled (at least 0.25 s, as the DCP's
+  // already do). Everything else must be the preset's, or their comparison with the preset's runs
+  // would measure more than those knobs.
   using wetbase::sim::TestKind;
   for (const auto& [kind, file] : {std::pair{TestKind::kLwd, "report-lwd-fast.json"},
                                    std::pair{TestKind::kDcp, "report-dcp-fast.json"}}) {

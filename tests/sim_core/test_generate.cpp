@@ -1,7 +1,7 @@
 // The generator's particle order (sort_spatially): the engine's threads take contiguous ranges
 // of it, so it must split the bed where its section is smaller (left of the axis first, in
 // vertical slabs, for a wide bed; one Morton curve, halving about horizontally, for a tall one)
-// and keep neighbours close in memory (docs/performance.md, "Blocks split by vertical planes").
+// and keep neighbours close in memory (docs/decisions.md#particle-order).
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
