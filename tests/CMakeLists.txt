@@ -162,3 +162,21 @@ foreach(instrument_scene lwd-cycle dcp-blow)
                        PASS_REGULAR_EXPRESSION
                        "\"body_displacement_mm\":[0-9][0-9.e+-]*,\"body_load_kN\":[0-9.e+-]+.*\"scene\":\"${instrument_scene}\"")
 endforeach()
+
+# ---------------------------------------------------------------------------------------------
+# The engine alone: wetbase_engine_tests links wetbase_sim_core and Catch2 and nothing else, so
+# its compiling and linking shows that the engine needs nothing from the virtual tests, calib,
+# db or service. It holds the golden data tests (tests/sim_core/golden/README.md);
+# wetbase_golden_gen regenerates their files (scripts/regen-golden.sh), on the engine alone too.
+add_executable(wetbase_engine_tests
+  main.cpp
+  sim_core/golden/test_golden.cpp
+)
+target_include_directories(wetbase_engine_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(wetbase_engine_tests PRIVATE WETBASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(wetbase_engine_tests PRIVATE wetbase_sim_core Catch2::Catch2 wetbase_warnings)
+catch_discover_tests(wetbase_engine_tests)
+
+add_executable(wetbase_golden_gen sim_core/golden/golden_gen.cpp)
+target_include_directories(wetbase_golden_gen PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(wetbase_golden_gen PRIVATE wetbase_sim_core wetbase_warnings)
