@@ -166,15 +166,18 @@ endforeach()
 # ---------------------------------------------------------------------------------------------
 # The engine alone: wetbase_engine_tests links wetbase_sim_core and Catch2 and nothing else, so
 # its compiling and linking shows that the engine needs nothing from the virtual tests, calib,
-# db or service. It holds the golden data tests (tests/sim_core/golden/README.md);
-# wetbase_golden_gen regenerates their files (scripts/regen-golden.sh), on the engine alone too.
+# db or service. The whole archive is linked, every object of the engine library and not only
+# those the tests call, so any symbol the engine takes from another library fails the link. It
+# holds the golden data tests (tests/sim_core/golden/README.md); wetbase_golden_gen regenerates
+# their files (scripts/regen-golden.sh), on the engine alone too.
 add_executable(wetbase_engine_tests
   main.cpp
   sim_core/golden/test_golden.cpp
 )
 target_include_directories(wetbase_engine_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(wetbase_engine_tests PRIVATE WETBASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(wetbase_engine_tests PRIVATE wetbase_sim_core Catch2::Catch2 wetbase_warnings)
+target_link_libraries(wetbase_engine_tests PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,wetbase_sim_core>"
+                      Catch2::Catch2 wetbase_warnings)
 catch_discover_tests(wetbase_engine_tests)
 
 add_executable(wetbase_golden_gen sim_core/golden/golden_gen.cpp)
