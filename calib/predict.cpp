@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 namespace wetbase::calib {
 
@@ -78,6 +79,27 @@ PathValue predict_dem(const DemPath& d, double gn, double w_pct) {
   out.validity = validity_of({outside("friction", out.mu, d.mu_min, d.mu_max),
                               outside("suction kPa", out.tau_kPa, d.tau_min_kPa, d.tau_max_kPa)});
   return out;
+}
+
+DemPrediction try_predict_dem(const DemPath& d, double gn, double w_pct) {
+  DemPrediction p;
+  try {
+    p.value = predict_dem(d, gn, w_pct);
+    p.available = true;
+  } catch (const std::domain_error& e) {
+    p.reason = e.what();
+  }
+  return p;
+}
+
+ConsistentSet consistent_set(const DemPath& lwd, const DemPath& dcp, double deflection_um,
+                             double dpi_mm_per_blow) {
+  ConsistentSet s;
+  s.deflection_tol_um = lwd.translation.transfer.scale * lwd.fit.leave_one_out_rms;
+  s.dpi_tol_mm_per_blow = dcp.fit.leave_one_out_rms;
+  s.points = consistent_parameters(lwd, dcp, deflection_um, s.deflection_tol_um, dpi_mm_per_blow,
+                                   s.dpi_tol_mm_per_blow);
+  return s;
 }
 
 std::vector<InversePoint> consistent_parameters(const DemPath& lwd, const DemPath& dcp,

@@ -44,6 +44,14 @@ PathValue predict_table(const TablePath& t, bool dpi, double gn, double w_pct);
 // Throws std::domain_error when GN or moisture has no model parameter (maps' range).
 PathValue predict_dem(const DemPath& d, double gn, double w_pct);
 
+// predict_dem, or why the DEM path has no value there (the maps' range).
+struct DemPrediction {
+  bool available = false;
+  std::string reason;  // when not available
+  PathValue value;
+};
+DemPrediction try_predict_dem(const DemPath& d, double gn, double w_pct);
+
 // The inverse: every (tau, mu) of a grid over the sweep domain (n x n, ln tau and mu uniform)
 // whose predicted deflection and DPI both lie within the tolerances of the measured ones.
 struct InversePoint {
@@ -53,5 +61,14 @@ std::vector<InversePoint> consistent_parameters(const DemPath& lwd, const DemPat
                                                 double deflection_um, double deflection_tol_um,
                                                 double dpi_mm_per_blow, double dpi_tol,
                                                 int grid = 60);
+
+// consistent_parameters at the tolerances the fits justify: each DEM fit's leave-one-out
+// error after the transfer (calibration is not unique: the set, not a point).
+struct ConsistentSet {
+  double deflection_tol_um = 0.0, dpi_tol_mm_per_blow = 0.0;
+  std::vector<InversePoint> points;
+};
+ConsistentSet consistent_set(const DemPath& lwd, const DemPath& dcp, double deflection_um,
+                             double dpi_mm_per_blow);
 
 }  // namespace wetbase::calib

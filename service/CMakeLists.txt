@@ -1,6 +1,8 @@
 add_library(wetbase_service_lib
   scene_json.cpp
   summary.cpp
+  study_json.cpp
+  calib_json.cpp
   args.cpp
   cmd_run.cpp
   cmd_bench.cpp

@@ -14,11 +14,10 @@ namespace wetbase::service {
 int demo_command(const std::vector<std::string>& raw) {
   Args args(raw);
   std::string particles_text = "2000", threads_text = "2";
-  bool json_out = false;
+  const bool json_out = args.flag("--json");
   std::uint32_t particles = 0;
   int threads = 0;
   try {
-    json_out = args.flag("--json");
     args.value("--particles", particles_text);
     args.value("--threads", threads_text);
     if (!args.positional().empty())
@@ -26,10 +25,8 @@ int demo_command(const std::vector<std::string>& raw) {
     particles = static_cast<std::uint32_t>(parse_count("--particles", particles_text, 10, 1000000));
     threads = static_cast<int>(parse_count("--threads", threads_text, 1, 256));
   } catch (const std::invalid_argument& e) {
-    std::fprintf(
-        stderr, "wetbase demo: %s\nusage: wetbase demo [--particles 2000] [--threads 2] [--json]\n",
-        e.what());
-    return 2;
+    return input_error("demo", e, json_out,
+                       "usage: wetbase demo [--particles 2000] [--threads 2] [--json]\n");
   }
   try {
     sim::SceneDef scene =

@@ -9,20 +9,17 @@ namespace wetbase::service {
 
 int run_command(const std::vector<std::string>& raw) {
   Args args(raw);
-  bool json_out = false;
+  const bool json_out = args.flag("--json");
   std::string until_text;
   std::vector<std::string> files;
   try {
-    json_out = args.flag("--json");
     args.value("--until", until_text);
     files = args.positional();
     if (files.size() != 1)
       throw std::invalid_argument("expected one SCENE.json");
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr,
-                 "wetbase run: %s\nusage: wetbase run SCENE.json [--until SECONDS] [--json]\n",
-                 e.what());
-    return 2;
+    return input_error("run", e, json_out,
+                       "usage: wetbase run SCENE.json [--until SECONDS] [--json]\n");
   }
   const auto fail_input = [&](const std::string& field, const std::string& message) {
     if (json_out) {
@@ -37,12 +34,18 @@ int run_command(const std::vector<std::string>& raw) {
   RunSpec spec;
   try {
     spec = parse_run_spec_text(read_input_file(files[0]));
+  } catch (const InputError& e) {
+    return fail_input(e.field(), e.what() + e.field().size() + 2);
+  } catch (const sim::SceneError& e) {
+    return fail_input(e.field(), e.what() + e.field().size() + 2);
+  } catch (const std::invalid_argument& e) {
+    return fail_input("(scene)", e.what());
+  }
+  try {
     if (!until_text.empty())
       spec.duration_s = parse_number("--until", until_text, 0.0, 1e4);
   } catch (const InputError& e) {
-    return fail_input(e.field(), e.what() + e.field().size() + 2);
-  } catch (const std::invalid_argument& e) {
-    return fail_input("--until", e.what());
+    return input_error("run", e, json_out);
   }
 
   try {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -40,10 +41,24 @@ class Args {
   std::vector<bool> used_ = std::vector<bool>(args_.size(), false);
 };
 
-// Parses a number argument; throws std::invalid_argument naming the option and range.
+// Parses a number argument in [lo, hi] (an infinite bound: none on that side). Throws
+// InputError (service/scene_json.hpp) with field() the option and a message giving the range
+// and what was given, e.g. "must be a number in [0, 2] (got 3)", "must be a finite number
+// (got nan)".
 double parse_number(const std::string& option, const std::string& text, double lo, double hi);
+// Any finite number.
+double parse_number(const std::string& option, const std::string& text);
 // Same for a whole number (counts, threads): a fraction is an error, not truncated.
 long long parse_count(const std::string& option, const std::string& text, long long lo,
                       long long hi);
+// --preset: throws InputError("--preset", ...) unless text names a preset.
+void check_preset_option(const std::string& text);
+
+// The one way a command reports bad input (exit code 2): on stderr "wetbase COMMAND: " and
+// e.what() (an InputError's is "FIELD: MESSAGE"), then usage when given; with --json also
+// {"error": {"field", "message"}} on stdout, the field "(arguments)" for errors that are not
+// an InputError (the argument scanner's "unknown option --x").
+int input_error(const char* command, const std::exception& e, bool json_out,
+                const char* usage = nullptr);
 
 }  // namespace wetbase::service

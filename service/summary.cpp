@@ -60,23 +60,4 @@ nlohmann::json world_summary(const sim::World& w, bool with_particles) {
   return out;
 }
 
-std::vector<bool> pareto_front(const std::vector<double>& cost, const std::vector<double>& error) {
-  const std::size_t n = cost.size();
-  std::vector<bool> front(n, false);
-  const auto valid = [&](std::size_t k) {
-    return std::isfinite(cost[k]) && std::isfinite(error[k]);
-  };
-  for (std::size_t k = 0; k < n; ++k) {
-    if (!valid(k))
-      continue;
-    bool dominated = false;
-    for (std::size_t j = 0; j < n && !dominated; ++j) {
-      dominated = j != k && valid(j) && cost[j] <= cost[k] && error[j] <= error[k] &&
-                  (cost[j] < cost[k] || error[j] < error[k]);
-    }
-    front[k] = !dominated;
-  }
-  return front;
-}
-
 }  // namespace wetbase::service

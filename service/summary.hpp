@@ -16,11 +16,6 @@ nlohmann::json number_or_null(double v);
 // The same for each element: a JSON array with null where v has NaN or an infinity.
 nlohmann::json numbers_or_null(const std::vector<double>& v);
 
-// Pareto front of (cost, error) points, both to be small: true where no other point is at
-// least as good in both and better in one. A NaN point (a failed run) is never on the front
-// and dominates nothing.
-std::vector<bool> pareto_front(const std::vector<double>& cost, const std::vector<double>& error);
-
 // Final-state summary of a world (time, step, energies, contacts, bodies, hash), optionally with
 // every particle's position and velocity.
 nlohmann::json world_summary(const sim::World& w, bool with_particles);

@@ -1,6 +1,8 @@
 # The report's virtual LWD and DCP tests on the engine: specimen generation, the procedures and
 # presets, settle and measure, the bench scenes, VTK frames. Links the engine, never the reverse.
 add_library(wetbase_virtual_tests
+  accuracy_study.cpp
+  bench_run.cpp
   generate.cpp
   named_scenes.cpp
   procedures.cpp

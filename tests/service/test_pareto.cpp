@@ -2,9 +2,9 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "service/summary.hpp"
+#include "sim_core/virtual_tests/accuracy_study.hpp"
 
-using wetbase::service::pareto_front;
+using wetbase::sim::pareto_front;
 
 TEST_CASE("Pareto front keeps the settings no other beats in both cost and error", "[study]") {
   // (wall s, |error|): the reference (slow, exact), a cheap coarse one, one dominated by the
