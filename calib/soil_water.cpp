@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -14,6 +15,19 @@ std::string format(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.4g", v);
   return buf;
+}
+
+// The confidence column's words.
+std::optional<RowConfidence> parse_confidence(const std::string& word) {
+  static const std::pair<const char*, RowConfidence> kWords[] = {
+      {"confirmed", RowConfidence::kConfirmed},
+      {"transcribed", RowConfidence::kTranscribed},
+      {"suspect", RowConfidence::kSuspect}};
+  for (const auto& [w, c] : kWords) {
+    if (word == w)
+      return c;
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -59,13 +73,19 @@ GuptaLarsonTable load_gupta_larson(const std::string& path) {
         throw std::runtime_error(where + ": " + kColumns[k] + " is not a number (" + cells[k] +
                                  ")");
     }
-    GuptaLarsonRow r{v[0],        v[1] * 1e-3, v[2] * 1e-3, v[3] * 1e-3,
-                     v[4] * 1e-3, v[5] * 1e-2, cells[6]};
+    const std::optional<RowConfidence> confidence = parse_confidence(cells[6]);
+    const GuptaLarsonRow r{v[0],
+                           v[1] * 1e-3,
+                           v[2] * 1e-3,
+                           v[3] * 1e-3,
+                           v[4] * 1e-3,
+                           v[5] * 1e-2,
+                           confidence.value_or(RowConfidence::kSuspect)};
     if (!(r.matric_potential_bar < 0))
       throw std::runtime_error(where + ": matric_potential_bar must be negative");
     if (!table.rows.empty() && !(r.matric_potential_bar < table.rows.back().matric_potential_bar))
       throw std::runtime_error(where + ": potentials must go from wet to dry (decreasing)");
-    if (r.confidence != "confirmed" && r.confidence != "transcribed" && r.confidence != "suspect")
+    if (!confidence)
       throw std::runtime_error(where + ": confidence must be confirmed, transcribed or suspect");
     table.rows.push_back(r);
   }
@@ -107,7 +127,7 @@ SuctionEstimate suction_from_moisture(const GuptaLarsonTable& table, const SoilC
                                 format(100 * theta_v) + " %)");
   std::vector<const GuptaLarsonRow*> rows;
   for (const GuptaLarsonRow& r : table.rows) {
-    if (include_suspect || r.confidence != "suspect")
+    if (include_suspect || r.confidence != RowConfidence::kSuspect)
       rows.push_back(&r);
   }
   const double wettest = gupta_larson_theta_v(*rows.front(), c);
@@ -125,14 +145,15 @@ SuctionEstimate suction_from_moisture(const GuptaLarsonTable& table, const SoilC
     s.wetter_row_bar = rows[k]->matric_potential_bar;
     s.drier_row_bar = rows[k + 1]->matric_potential_bar;
     for (const GuptaLarsonRow& r : table.rows) {
-      if (!include_suspect && r.confidence == "suspect" &&
+      if (!include_suspect && r.confidence == RowConfidence::kSuspect &&
           r.matric_potential_bar < s.wetter_row_bar && r.matric_potential_bar > s.drier_row_bar)
         s.skipped_suspect_row = true;
     }
     return s;
   }
   throw std::invalid_argument(
-      "moisture_vol_pct must lie within what Gupta-Larson predicts for this composition between " +
+      "volumetric moisture must lie within what Gupta-Larson predicts for this composition "
+      "between " +
       format(-100 * table.rows.back().matric_potential_bar) + " and " +
       format(-100 * table.rows.front().matric_potential_bar) + " kPa suction: [" +
       format(100 * driest) + ", " + format(100 * wettest) + "] % (got " + format(100 * theta_v) +

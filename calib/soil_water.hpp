@@ -10,11 +10,16 @@ namespace wetbase::calib {
 // tabulated per matric potential (data/moisture/gupta-larson-1979.csv), inverted for the
 // suction at a given volumetric moisture, then scaled to the DEM by eq 18.
 
+// How far a row of the table can be trusted (data/moisture/README.md): checked against the
+// paper, transcribed without a check, or suspect (left out of the inversion unless asked).
+enum class RowConfidence { kConfirmed, kTranscribed, kSuspect };
+
 struct GuptaLarsonRow {
   double matric_potential_bar = 0.0;          // negative
   double a = 0.0, b = 0.0, c = 0.0, d = 0.0;  // per percent
   double e = 0.0;                             // per g/cm3
-  std::string confidence;                     // confirmed | transcribed | suspect
+  RowConfidence confidence =
+      RowConfidence::kConfirmed;  // the CSV's confirmed | transcribed | suspect
 };
 
 struct GuptaLarsonTable {

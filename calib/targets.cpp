@@ -37,6 +37,21 @@ const char* kColumns[] = {
     "gn_min",          "gn_max",          "moisture_min_pct",  "moisture_max_pct",
     "dpi_mm_per_blow", "lwd_modulus_MPa", "lwd_deflection_um", "source"};
 
+// The device line's keys ("# lwd_device: plate_diameter_mm=200 ..."): the field each sets,
+// nullptr for an unknown key.
+double* device_field(LwdDevice& device, const std::string& key) {
+  static const std::pair<const char*, double LwdDevice::*> kKeys[] = {
+      {"plate_diameter_mm", &LwdDevice::plate_diameter_mm},
+      {"peak_stress_MPa", &LwdDevice::peak_stress_MPa},
+      {"soil_poisson_ratio", &LwdDevice::soil_poisson_ratio},
+      {"plate_rigidity_factor", &LwdDevice::plate_rigidity_factor}};
+  for (const auto& [name, member] : kKeys) {
+    if (key == name)
+      return &(device.*member);
+  }
+  return nullptr;
+}
+
 }  // namespace
 
 TargetTable parse_target_table(const std::string& text, const std::string& name) {
@@ -81,16 +96,10 @@ TargetTable parse_target_table(const std::string& text, const std::string& name)
           const std::string key = item.substr(0, eq);
           const double v =
               number(eq == std::string::npos ? "" : item.substr(eq + 1), key, false, 1e-6, 1e6);
-          if (key == "plate_diameter_mm")
-            t.device.plate_diameter_mm = v;
-          else if (key == "peak_stress_MPa")
-            t.device.peak_stress_MPa = v;
-          else if (key == "soil_poisson_ratio")
-            t.device.soil_poisson_ratio = v;
-          else if (key == "plate_rigidity_factor")
-            t.device.plate_rigidity_factor = v;
-          else
+          double* field = device_field(t.device, key);
+          if (field == nullptr)
             fail(key, "unknown lwd_device key");
+          *field = v;
         }
       }
       continue;

@@ -79,18 +79,33 @@ void restart_with_huge_pages(char** argv) {
   unsetenv("GLIBC_TUNABLES");  // could not start again: go on with 4 KiB pages
 }
 
-bool simulates(const std::string& command) {
-  for (const char* c : {"run", "bench", "demo", "lwd", "dcp", "study"}) {
-    if (command == c)
-      return true;
+// The commands: name, entry point, and whether it simulates (restarts with huge pages).
+struct Command {
+  const char* name;
+  int (*run)(const std::vector<std::string>& args);
+  bool simulates;
+};
+constexpr Command kCommands[] = {{"run", wetbase::service::run_command, true},
+                                 {"bench", wetbase::service::bench_command, true},
+                                 {"demo", wetbase::service::demo_command, true},
+                                 {"lwd", wetbase::service::lwd_command, true},
+                                 {"dcp", wetbase::service::dcp_command, true},
+                                 {"fit", wetbase::service::fit_command, false},
+                                 {"predict", wetbase::service::predict_command, false},
+                                 {"study", wetbase::service::study_command, true}};
+
+const Command* command_named(const std::string& name) {
+  for (const Command& c : kCommands) {
+    if (name == c.name)
+      return &c;
   }
-  return false;
+  return nullptr;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc > 1 && simulates(argv[1]))
+  if (const Command* c = argc > 1 ? command_named(argv[1]) : nullptr; c && c->simulates)
     restart_with_huge_pages(argv);
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
@@ -109,22 +124,8 @@ int main(int argc, char** argv) {
       return 0;
     }
   }
-  if (command == "run")
-    return wetbase::service::run_command(args);
-  if (command == "bench")
-    return wetbase::service::bench_command(args);
-  if (command == "demo")
-    return wetbase::service::demo_command(args);
-  if (command == "lwd")
-    return wetbase::service::lwd_command(args);
-  if (command == "dcp")
-    return wetbase::service::dcp_command(args);
-  if (command == "fit")
-    return wetbase::service::fit_command(args);
-  if (command == "predict")
-    return wetbase::service::predict_command(args);
-  if (command == "study")
-    return wetbase::service::study_command(args);
+  if (const Command* c = command_named(command))
+    return c->run(args);
   std::fprintf(stderr, "wetbase: unknown command '%s' (see wetbase --help)\n", command.c_str());
   return 2;
 }

@@ -52,7 +52,7 @@ TEST_CASE("Gupta-Larson table loads with its units and confidence", "[moisture][
   CHECK(t.rows.front().matric_potential_bar == -0.04);
   CHECK(t.rows.front().a == Approx(7.053e-3));
   CHECK(t.rows.front().e == Approx(-32.12e-2));
-  CHECK(t.rows[8].confidence == "suspect");  // -4 bar
+  CHECK(t.rows[8].confidence == wetbase::calib::RowConfidence::kSuspect);  // -4 bar
   // A composition predicts less water the higher the suction, row after row, once the suspect
   // -4 bar row is left out; with it, theta_v drops from 0.092 (-2 bar) to 0.045 (-4 bar) and
   // rises again to 0.072 (-7 bar) for 80/20 sand-silt at 1.6 g/cm^3: the evidence that its e
@@ -60,7 +60,7 @@ TEST_CASE("Gupta-Larson table loads with its units and confidence", "[moisture][
   const SoilComposition c = sand_silt(20, 1.6);
   std::vector<GuptaLarsonRow> trusted;
   for (const GuptaLarsonRow& r : t.rows) {
-    if (r.confidence != "suspect")
+    if (r.confidence != wetbase::calib::RowConfidence::kSuspect)
       trusted.push_back(r);
   }
   REQUIRE(trusted.size() == 11);
@@ -120,8 +120,9 @@ TEST_CASE("Gupta-Larson inversion: log interpolation, suspect row and refusals",
   CHECK(skipped.drier_row_bar == -7.0);
   CHECK(suction_from_moisture(t, c, dry, true).drier_row_bar != -7.0);
   // Outside the regression's range: refused with the range for this composition.
-  CHECK_THROWS_WITH(suction_from_moisture(t, c, 0.45),
-                    Catch::Contains("moisture_vol_pct must lie"));
+  CHECK_THROWS_WITH(
+      suction_from_moisture(t, c, 0.45),
+      Catch::Contains("volumetric moisture must lie within what Gupta-Larson predicts"));
   CHECK_THROWS_WITH(suction_from_moisture(t, c, 0.01), Catch::Contains("kPa suction"));
   CHECK_THROWS_WITH(suction_from_moisture(t, c, 3.0), Catch::Contains("volumetric moisture"));
   SoilComposition bad = c;
