@@ -461,6 +461,7 @@ int test_command(sim::TestKind kind, const std::vector<std::string>& raw) {
   sim::ProcedureProgress resumed;
   const bool resuming = !resume_dir.empty();
   try {
+    check_preset_option(preset);
     if (resuming) {
       // The saved definition is the run's; options that would change it are refused.
       bool moisture_option = include_suspect;
@@ -493,7 +494,7 @@ int test_command(sim::TestKind kind, const std::vector<std::string>& raw) {
         continue;
       if (model.empty())
         return fail_input(option, "needs --moisture-model");
-      moisture_doc[key] = parse_number(option, moisture_text[key], -1e300, 1e300);
+      moisture_doc[key] = parse_number(option, moisture_text[key]);
     }
     if (include_suspect) {
       if (model.empty())
@@ -570,8 +571,8 @@ int test_command(sim::TestKind kind, const std::vector<std::string>& raw) {
     if (!stop_text.empty())
       control.stop_at_step =
           static_cast<std::uint64_t>(parse_count("--stop-at-step", stop_text, 1, 1LL << 53));
-  } catch (const std::invalid_argument& e) {
-    return fail_input("--stop-at-step", e.what());
+  } catch (const InputError& e) {
+    return fail_input(e.field(), e.what() + e.field().size() + 2);
   }
   auto last_plain = std::chrono::steady_clock::now();
   control.on_progress = [&](const sim::ProgressInfo& p) {

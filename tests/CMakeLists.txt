@@ -58,7 +58,7 @@ set_tests_properties(cli.bench_small_no_huge_pages PROPERTIES PASS_REGULAR_EXPRE
 # Virtual tests through the command line: bad options and scenes are refused with the field
 # and its range (exit 2); a stopped and resumed run matches a straight one.
 add_test(NAME cli.lwd_bad_friction COMMAND ${WETBASE_EXE} lwd --friction 3 --json)
-set_tests_properties(cli.lwd_bad_friction PROPERTIES PASS_REGULAR_EXPRESSION "--friction must be a number in \\[0, 2\\]")
+set_tests_properties(cli.lwd_bad_friction PROPERTIES PASS_REGULAR_EXPRESSION "--friction: must be a number in \\[0, 2\\]")
 add_test(NAME cli.dcp_bad_model COMMAND ${WETBASE_EXE} dcp --moisture-model wet)
 set_tests_properties(cli.dcp_bad_model PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.lwd_scene_unknown_field COMMAND ${WETBASE_EXE} lwd --scene ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad-procedure.json --json)
@@ -107,7 +107,7 @@ add_test(NAME cli.predict_with_fit COMMAND ${WETBASE_EXE} predict --gn 4.3 --moi
 set_tests_properties(cli.predict_with_fit PROPERTIES DEPENDS cli.fit_synthetic
   PASS_REGULAR_EXPRESSION "\"fit_id\":\"fit-[0-9a-f]+\".*\"lwd\":\\{.*\"deflection_um\"")
 add_test(NAME cli.predict_bad_moisture COMMAND ${WETBASE_EXE} predict --gn 4.2 --moisture-pct 300)
-set_tests_properties(cli.predict_bad_moisture PROPERTIES PASS_REGULAR_EXPRESSION "--moisture-pct must be a number in \\[0, 100\\]")
+set_tests_properties(cli.predict_bad_moisture PROPERTIES PASS_REGULAR_EXPRESSION "--moisture-pct: must be a number in \\[0, 100\\]")
 add_test(NAME cli.predict_bad_moisture_exit COMMAND ${WETBASE_EXE} predict --gn 4.2 --moisture-pct nan)
 set_tests_properties(cli.predict_bad_moisture_exit PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.predict_inverse COMMAND ${WETBASE_EXE} predict --gn 4.3 --moisture-pct 10 --json
@@ -132,7 +132,7 @@ add_test(NAME cli.study_accuracy_ci COMMAND ${WETBASE_EXE} study accuracy --test
 set_tests_properties(cli.study_accuracy_ci PROPERTIES PASS_REGULAR_EXPRESSION
                      "\"reference\":\"dt x0.50\".*\"reused_runs\":1,.*\"relative_sd\":[0-9.e+-]+")
 add_test(NAME cli.study_bad_test COMMAND ${WETBASE_EXE} study accuracy --test cbr)
-set_tests_properties(cli.study_bad_test PROPERTIES PASS_REGULAR_EXPRESSION "--test must be lwd or dcp")
+set_tests_properties(cli.study_bad_test PROPERTIES PASS_REGULAR_EXPRESSION "--test: must be lwd or dcp")
 
 # The settled bed exported for another code (bench/vs-liggghts.sh): the container, materials and
 # step header, then one row per particle; LIGGGHTS' data file and input are written from it.
