@@ -1,7 +1,9 @@
 // Predictions: from the target table (with its validity) and from the calibrated DEM path, and
 // the inverse set of model parameters.
 #include <catch2/catch.hpp>
+#include <cmath>
 
+#include "calib/calibration.hpp"
 #include "calib/predict.hpp"
 
 using namespace wetbase::calib;
@@ -66,4 +68,38 @@ TEST_CASE("The DEM path maps GN and moisture to (tau, mu) and back to targets", 
     near_truth |= std::abs(q.mu - 0.3) < 0.01 && std::abs(std::log(q.tau_kPa / 114.0)) < 0.05;
   }
   CHECK(near_truth);
+}
+
+TEST_CASE("A calibration from records carries its fit, translation and domain into the path",
+          "[calib]") {
+  const TablePath t = table_path(load_target_table(
+      std::string(WETBASE_SOURCE_DIR) + "/data/targets/report-planes-reconstruction.csv"));
+  // Eq 24 with the report's coefficients on the Table 5 grid, no noise: the report's form fits
+  // exactly; whichever form the leave-one-out error chooses, the path predicts with it.
+  std::vector<DemRecord> records;
+  for (double tau : {27.5, 80.5, 114.0, 250.0}) {
+    for (double mu : {0.2, 0.3, 0.4})
+      records.push_back({tau, mu, 340.0 + 3.25 / (mu * mu) + 49.8 * std::log(1 / tau), 1});
+  }
+  const TestCalibration c = calibrate_test(t, DemForm::kLwd, records);
+  REQUIRE(c.forms.size() == c.forms_compared.size());
+  // Noise-free data: least squares recovers the intercept to rounding (1e-9 relative).
+  CHECK(c.forms_compared.front().coefficients[0] == Approx(340.0).epsilon(1e-9));
+  CHECK(c.tau_min_kPa == 27.5);
+  CHECK(c.tau_max_kPa == 250.0);
+  CHECK(c.mu_min == 0.2);
+  CHECK(c.mu_max == 0.4);
+  const DemPath d = dem_path(c);
+  CHECK(d.fit.form == c.chosen().form);
+  // The path predicts what the chosen fit and the translation give (its own coefficients), and
+  // a prediction outside the maps' range is a reason, not an exception.
+  const PathValue v = predict_dem(d, 3.8, 8.0);
+  CHECK(v.value ==
+        Approx(c.translation.transfer.apply(c.chosen().predict(c.forms[c.best], v.tau_kPa, v.mu))));
+  CHECK_FALSE(try_predict_dem(d, -100.0, 8.0).available);
+  CHECK_FALSE(try_predict_dem(d, -100.0, 8.0).reason.empty());
+  // The inverse's tolerances are the fits' leave-one-out errors after the transfer.
+  const ConsistentSet set = consistent_set(d, d, v.value, v.value);
+  CHECK(set.deflection_tol_um == Approx(c.translation.transfer.scale * d.fit.leave_one_out_rms));
+  CHECK(set.dpi_tol_mm_per_blow == Approx(d.fit.leave_one_out_rms));
 }
