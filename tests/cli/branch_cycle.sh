@@ -6,6 +6,7 @@
 # tolerances scaled ends its first cycle no earlier (tighter) or no later (looser).
 # Usage: branch_cycle.sh WETBASE SCENE.json WORKDIR BRANCH_SCRIPT
 set -euo pipefail
+source "$(dirname "$0")/lib.sh"
 exe=$1 scene=$2 work=$3 branch=$4
 rm -rf "$work" && mkdir -p "$work"
 test=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["procedure"]["test"])' "$scene")
@@ -35,17 +36,20 @@ for k in 1 2; do
   run --resume "$work/branch$k" --json > "$work/branch$k.json"
   for f in state_hash simulated_s $fields; do
     a=$(field "$work/straight$k.json" $f) b=$(field "$work/branch$k.json" $f)
-    echo "K $k $f: straight $a branch $b"
-    [ "$a" = "$b" ] && [ "$a" != None ]
+    expect_value "K $k straight run's $f" "$a"
+    expect_eq "K $k $f branch vs straight" "$b" "$a"
   done
-  [ "$(field "$work/run.json" state_hash)" != "$(field "$work/branch$k.json" state_hash)" ]
+  expect_ne "K $k branch's state_hash vs the run it branched from" \
+    "$(field "$work/branch$k.json" state_hash)" "$(field "$work/run.json" state_hash)"
   # The branch's history is the run's with the new rows appended, and those rows are the
   # straight run's last ones (the straight run took the drop from the cache, so its history has
   # no drop rows: compare the tails).
   added=$(( $(wc -l < "$work/branch$k/history.csv") - $(wc -l < "$work/run/history.csv") ))
-  [ "$added" -gt $((10 * k)) ]
-  cmp <(head -n "$(wc -l < "$work/run/history.csv")" "$work/branch$k/history.csv") "$work/run/history.csv"
-  cmp <(tail -n "$added" "$work/branch$k/history.csv") <(tail -n "$added" "$work/straight$k/history.csv")
+  expect_int_gt "K $k history rows the branch added" "$added" $((10 * k))
+  expect_same_file "K $k branch's history head vs the run's history" \
+    <(head -n "$(wc -l < "$work/run/history.csv")" "$work/branch$k/history.csv") "$work/run/history.csv"
+  expect_same_file "K $k branch's new history rows vs the straight run's last rows" \
+    <(tail -n "$added" "$work/branch$k/history.csv") <(tail -n "$added" "$work/straight$k/history.csv")
   echo "K $k history: $added new rows, identical"
 done
 # The settle factor. The scene's cycles (blows) end at their cap, so a variant with a longer cap
@@ -89,7 +93,7 @@ set +e
 run --scene "$scene" --out "$work/unfinished" --stop-at-step 2000 --json > /dev/null 2>&1
 rc=$?
 set -e
-[ "$rc" -eq 130 ]
+expect_eq "stopped run's exit status" "$rc" 130
 refused "$work/unfinished" "$work/other" "$dt"
 refused "$work/no-such-run" "$work/other" "$dt"
 echo "$test branch at the run's own step = the straight run's next"
