@@ -1,24 +1,29 @@
 // The instrument scenes of `wetbase bench` (lwd-cycle, dcp-blow): built as the report's
 // instruments on a settled bed, loaded by their pulses, and bit-identical on 1 and 2 threads.
 #include <catch2/catch.hpp>
-#include <filesystem>
 
 #include "sim_core/measure.hpp"
 #include "sim_core/named_scenes.hpp"
 #include "sim_core/rigid_bodies.hpp"
+#include "tests/sim_core/fixtures.hpp"
 
 using namespace wetbase::sim;
 
 namespace {
 
-// A thin dense bed (about two layers of class5 in the 260 mm cylinder), settled and cached once
-// per test run.
-World settled_bed() {
-  const std::string dir =
-      (std::filesystem::temp_directory_path() / "wetbase-test-bench-scenes").string();
-  std::filesystem::create_directories(dir);
-  World bed(dense_bed_scene(1500, 1));
-  settle_dense_bed(bed, dir, nullptr, 0.05);
+// A thin dense bed (about two layers of class5 in the 260 mm cylinder), settled by this build
+// once per test process. Its cache folder is the process's own scratch folder (removed at exit),
+// never one shared with other processes or earlier runs: settle_dense_bed's cache key names the
+// engine by its version string only, so a shared folder would hand a bed settled by older code
+// to newer code, and the test cases, run as parallel processes, would race on its files.
+const World& settled_bed() {
+  static const World bed = [] {
+    World w(dense_bed_scene(1500, 1));
+    const SettledBed settled =
+        settle_dense_bed(w, wetbase::test::scratch_path("bench-bed"), nullptr, 0.05);
+    REQUIRE_FALSE(settled.from_cache);
+    return w;
+  }();
   return bed;
 }
 
@@ -30,7 +35,7 @@ void run_to(World& w, double time_s) {
 }  // namespace
 
 TEST_CASE("bench lwd-cycle: the report's plate rests on the bed and carries its load", "[bench]") {
-  const World bed = settled_bed();
+  const World& bed = settled_bed();
   World w(lwd_cycle_scene(bed));
   REQUIRE(w.model().scene.bodies.size() == 1);
   const BodyDef& plate = w.model().scene.bodies[0];
@@ -55,7 +60,7 @@ TEST_CASE("bench lwd-cycle: the report's plate rests on the bed and carries its 
 
 TEST_CASE("bench dcp-blow: the cone takes the 105 kN blow's impulse, less what the bed resists",
           "[bench]") {
-  const World bed = settled_bed();
+  const World& bed = settled_bed();
   World w(dcp_blow_scene(bed));
   REQUIRE(w.model().scene.bodies.size() == 1);
   const BodyDef& cone = w.model().scene.bodies[0];
@@ -80,7 +85,7 @@ TEST_CASE("bench dcp-blow: the cone takes the 105 kN blow's impulse, less what t
 }
 
 TEST_CASE("bench instrument scenes give the same state on 1 and 2 threads", "[bench]") {
-  const World bed = settled_bed();
+  const World& bed = settled_bed();
   for (int scene = 0; scene < 2; ++scene) {
     std::uint64_t hash[2] = {0, 0};
     for (int threads = 1; threads <= 2; ++threads) {

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "sim_core/soil_water.hpp"
+#include "tests/sim_core/fixtures.hpp"
 
 using namespace wetbase::sim;
 
@@ -133,7 +134,7 @@ TEST_CASE("Gupta-Larson inversion: log interpolation, suspect row and refusals",
 }
 
 TEST_CASE("Gupta-Larson table errors name the line and column", "[moisture][composition]") {
-  const std::string path = "/tmp/wetbase-test-gl-bad.csv";
+  const std::string path = wetbase::test::scratch_path("gl-bad.csv");  // this process's own
   {
     std::ofstream out(path);
     out << "matric_potential_bar,a_x1e3,b_x1e3,c_x1e3,d_x1e3,e_x1e2,confidence\n"
