@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "calib/dem_fit.hpp"
 
@@ -22,19 +23,47 @@ std::vector<DemRecord> sweep(const DemSurface& truth, double sigma, unsigned see
   return out;
 }
 
+// The standard errors the fit should report, computed here without its code: s sqrt(diag((X^T
+// X)^-1)) with s^2 = SSR / (n - 3) from the fit's residuals, X^T X of the form's three basis
+// functions inverted by cofactors.
+std::vector<double> expected_standard_errors(const FitForm& form,
+                                             const std::vector<DemRecord>& records,
+                                             const FormFit& fit) {
+  double a[3][3] = {};
+  for (const DemRecord& r : records)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        a[i][j] += form.basis[i](r.tau_kPa, r.mu) * form.basis[j](r.tau_kPa, r.mu);
+  const double det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
+                     a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+                     a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+  const double inverse_diag[3] = {(a[1][1] * a[2][2] - a[1][2] * a[2][1]) / det,
+                                  (a[0][0] * a[2][2] - a[0][2] * a[2][0]) / det,
+                                  (a[0][0] * a[1][1] - a[0][1] * a[1][0]) / det};
+  double ssr = 0.0;
+  for (double e : fit.residuals)
+    ssr += e * e;
+  const double s2 = ssr / static_cast<double>(records.size() - 3);
+  return {std::sqrt(s2 * inverse_diag[0]), std::sqrt(s2 * inverse_diag[1]),
+          std::sqrt(s2 * inverse_diag[2])};
+}
+
 }  // namespace
 
 TEST_CASE("Fits recover the report's eq 24 and eq 31 from noisy sweeps", "[calib]") {
   const DemSurface lwd{DemForm::kLwd, 340.0, 3.25, 49.8};
-  const FormFit f = fit_form(report_lwd_form(), sweep(lwd, 5.0, 1));
+  const std::vector<DemRecord> lwd_sweep = sweep(lwd, 5.0, 1);
+  const FormFit f = fit_form(report_lwd_form(), lwd_sweep);
   REQUIRE(f.records == 36);
   // Each coefficient within 3 of its standard errors (99.7 % for Gaussian noise), and the
-  // standard errors are of the size the noise implies (not zero, not huge).
+  // standard errors are those of the least-squares formula (computed independently above, to
+  // round-off: 1e-9 of a sum of 36 products).
   const double truth[] = {340.0, 3.25, 49.8};
+  const std::vector<double> se = expected_standard_errors(report_lwd_form(), lwd_sweep, f);
   for (int k = 0; k < 3; ++k) {
     INFO(f.terms[k] << " " << f.coefficients[k] << " +/- " << f.standard_errors[k]);
     CHECK(std::abs(f.coefficients[k] - truth[k]) < 3 * f.standard_errors[k]);
-    CHECK(f.standard_errors[k] > 0.0);
+    CHECK(f.standard_errors[k] == Approx(se[k]).epsilon(1e-9));
   }
   CHECK(f.residual_rms == Approx(5.0).epsilon(0.35));  // sample of 36 around sigma = 5
   CHECK(f.leave_one_out_rms > f.residual_rms);
@@ -43,10 +72,14 @@ TEST_CASE("Fits recover the report's eq 24 and eq 31 from noisy sweeps", "[calib
   CHECK(exact.coefficients[1] == Approx(3.25).epsilon(1e-9));
 
   const DemSurface dcp{DemForm::kDcp, 12.4, 10.6, 1.36};
-  const FormFit g = fit_form(report_dcp_form(), sweep(dcp, 0.3, 2));
+  const std::vector<DemRecord> dcp_sweep = sweep(dcp, 0.3, 2);
+  const FormFit g = fit_form(report_dcp_form(), dcp_sweep);
   const double truth31[] = {12.4, 10.6, 1.36};
-  for (int k = 0; k < 3; ++k)
+  const std::vector<double> se31 = expected_standard_errors(report_dcp_form(), dcp_sweep, g);
+  for (int k = 0; k < 3; ++k) {
     CHECK(std::abs(g.coefficients[k] - truth31[k]) < 3 * g.standard_errors[k]);
+    CHECK(g.standard_errors[k] == Approx(se31[k]).epsilon(1e-9));
+  }
   const DemSurface back = surface_of(g, DemForm::kDcp);
   CHECK(back.at(114.0, 0.2) == Approx(g.predict(report_dcp_form(), 114.0, 0.2)).epsilon(1e-12));
 }

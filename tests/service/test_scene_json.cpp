@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include "service/scene_json.hpp"
+#include "sim_core/soil_water.hpp"
 #include "sim_core/world.hpp"
 
 using namespace wetbase::service;
@@ -221,10 +222,21 @@ TEST_CASE("Moisture models from physical inputs: derived parameters, round trip,
       json{{"law", "liquid-bridge"}, {"moisture_pct", 8}, {"prototype_diameter_mm", 0.5}},
       TestKind::kLwd);
   CHECK(by_size.bridge->surface_tension_N_per_m == Approx(0.0756 * 400));  // (10 / 0.5)^2
-  // Model II: Table 4's (15 %, 20 % silt) row at 1.6 g/cm^3: 21.2 kPa, x5 by eq 18.
+  // Model II: Table 4's (15 %, 20 % silt) row at the default 1.6 g/cm^3, x5 by eq 18. The
+  // scene's suction is the library's inversion of the same table and composition, to the bit
+  // (Table 4's 22.8 kPa against the library is tests/sim_core/test_soil_water.cpp's).
   const auto comp = parse_moisture_input(
       json{{"law", "composition"}, {"moisture_vol_pct", 15}, {"silt_pct", 20}}, TestKind::kDcp);
-  CHECK(comp.derived["prototype_suction_kPa"].get<double>() == Approx(21.2).epsilon(0.01));
+  wetbase::sim::SoilComposition table4_row;
+  table4_row.sand_pct = 80.0;
+  table4_row.silt_pct = 20.0;
+  table4_row.bulk_density_g_per_cm3 = 1.6;
+  const double library_kPa =
+      wetbase::sim::suction_from_moisture(
+          wetbase::sim::load_gupta_larson(comp.derived["gupta_larson_table"].get<std::string>()),
+          table4_row, 0.15)
+          .suction_kPa;
+  CHECK(comp.derived["prototype_suction_kPa"].get<double>() == library_kPa);
   CHECK(std::get<wetbase::sim::SuctionMoisture>(comp.law).suction_Pa ==
         Approx(5e3 * comp.derived["prototype_suction_kPa"].get<double>()));
   // Model III from physical inputs through the printed first-order maps, which invert the

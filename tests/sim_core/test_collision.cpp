@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include "sim_core/time_step.hpp"
 #include "tests/sim_core/fixtures.hpp"
@@ -58,16 +59,21 @@ TEST_CASE("head-on collision: Hertz contact duration and energy (alpha = 0)", "[
   const double e_eff = mix_materials(kGranite, kGranite).effective_youngs_modulus_Pa;
   for (double v : {0.1, 1.0, 5.0}) {
     const Collision c = head_on(v, 0.0, 2000.0);
-    // Closed form t_c = 2.868 (m*^2 / (R* E*^2 v))^(1/5), m* = m/2, R* = r/2.
-    const double t_c = 2.868 * std::pow((0.25 * m * m) / (0.5 * r * e_eff * e_eff * v), 0.2);
+    // Closed form t_c = C (m*^2 / (R* E*^2 v))^(1/5), m* = m/2, R* = r/2, with Hertz's constant
+    // C = 2 (15/16)^(2/5) sqrt(pi) Gamma(7/5) / Gamma(9/10) = 2.8683 exactly (the half-period
+    // of the Hertz oscillator; 2.868 is its rounding).
+    const double hertz_c = 2.0 * std::pow(15.0 / 16.0, 0.4) * std::sqrt(std::numbers::pi) *
+                           std::tgamma(1.4) / std::tgamma(0.9);
+    CHECK(hertz_c == Approx(2.868).margin(5e-4));
+    const double t_c = hertz_c * std::pow((0.25 * m * m) / (0.5 * r * e_eff * e_eff * v), 0.2);
     INFO("v = " << v << " m/s: contact " << c.contact_duration_s << " s vs Hertz " << t_c << " s");
     std::printf(
         "head-on at %.1f m/s: contact %.6g s vs Hertz %.6g s (%+.3f %%), energy %+.2e, e %.9f\n", v,
         c.contact_duration_s, t_c, 100 * (c.contact_duration_s / t_c - 1), c.energy_ratio - 1,
         c.restitution);
-    // 1 %: the closed form's 2.868 is itself rounded (2.8683...), and counting steps adds at
-    // most 1/2000.
-    CHECK(near_rel(c.contact_duration_s, t_c, 0.01));
+    // Counting the steps with the spheres overlapping misses at most one step, 1/2000 of t_c;
+    // velocity Verlet's own error in the duration is O((dt/t_c)^2) = 2.5e-7: 5.1e-4 in all.
+    CHECK(near_rel(c.contact_duration_s, t_c, 1.0 / 2000 + 1e-5));
     // Velocity Verlet is symplectic: after the contact the kinetic energy returns to within
     // O((dt/t_c)^2) ~ 2.5e-7; the issue's bound is 1e-6.
     CHECK(std::abs(c.energy_ratio - 1.0) < 1e-6);

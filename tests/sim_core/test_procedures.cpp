@@ -15,6 +15,44 @@ namespace {
 
 // A procedure small enough for a unit test (a few seconds): 40 spheres of 24 mm in a 100 mm
 // cylinder, short caps, one seating and two measured cycles (LWD), two blows (DCP).
+// The cap of the phase of this name (drop, impacts, settling, placement, cycles, blows).
+double phase_cap_s(const ProcedureDef& d, const std::string& name) {
+  const auto starts = [&](const char* prefix) { return name.rfind(prefix, 0) == 0; };
+  if (starts("drop"))
+    return d.specimen.drop_cap_s;
+  if (starts("compaction impact"))
+    return d.compaction.impact_cap_s;
+  if (starts("settle after lid removal"))
+    return d.compaction.settle_after_removal_cap_s;
+  if (starts("plate placement"))
+    return d.lwd.placement_cap_s;
+  if (starts("seating cycle") || starts("load cycle"))
+    return d.lwd.cycle_cap_s;
+  if (starts("cone placement"))
+    return d.dcp.placement_cap_s;
+  if (starts("blow"))
+    return d.dcp.blow_cap_s;
+  FAIL("no cap known for phase '" << name << "'");
+  return 0.0;
+}
+
+// Every phase says how it ended: a settled phase stops before its cap, a capped one at its cap
+// (within the step, the clock's resolution).
+void check_phase_ends(const ProcedureDef& def, const TestResult& r) {
+  for (const PhaseRecord& p : r.phases) {
+    INFO(p.name << " " << p.ended << " " << p.simulated_s << " s");
+    if (p.ended == "instant") {
+      CHECK(p.simulated_s == 0.0);
+    } else if (p.ended.rfind("settled", 0) == 0) {
+      CHECK(p.simulated_s < phase_cap_s(def, p.name) - r.dt_s);
+    } else if (p.ended.rfind("cap", 0) == 0) {
+      CHECK(std::abs(p.simulated_s - phase_cap_s(def, p.name)) <= r.dt_s);
+    } else {
+      CHECK(p.ended.rfind("duration", 0) == 0);
+    }
+  }
+}
+
 ProcedureDef tiny_procedure(TestKind kind) {
   ProcedureDef d = procedure_preset(kind, "quick");
   d.specimen.mixture = {{1.0, 0.012, 0.1, 0}};
@@ -211,15 +249,13 @@ TEST_CASE("LWD: phases end by their rules, the specimen is cached, and a resumed
   CHECK(first.phases[0].name == "drop");
   CHECK_FALSE(first.specimen_from_cache);
   CHECK(first.phases[1].ended == "instant");
-  for (const PhaseRecord& p : first.phases) {
-    INFO(p.name << " " << p.ended << " " << p.simulated_s);
-    // Every phase says how it ended; settled phases stop before their cap.
-    CHECK(
-        (p.ended.rfind("settled", 0) == 0 || p.ended.rfind("cap", 0) == 0 || p.ended == "instant"));
-  }
+  check_phase_ends(def, first);
   REQUIRE(first.peak_deflections_um.size() == 3);  // 1 seating + 2 measured (cap)
-  for (double d : first.peak_deflections_um)
+  // The plate goes down under its load, and not through the specimen: below the fill height.
+  for (double d : first.peak_deflections_um) {
     CHECK(d > 0.0);
+    CHECK(d < 1e3 * first.fill_height_mm);
+  }
   CHECK(first.deflection_um ==
         Approx((first.peak_deflections_um[1] + first.peak_deflections_um[2]) / 2).epsilon(1e-12));
   CHECK(first.modulus_MPa == Approx(lwd_modulus_MPa(def.lwd, first.deflection_um)));
@@ -233,8 +269,12 @@ TEST_CASE("LWD: phases end by their rules, the specimen is cached, and a resumed
         Approx((first.loading_peak_deflections_um[1] + first.loading_peak_deflections_um[2]) / 2)
             .epsilon(1e-12));
   CHECK(first.loading_modulus_MPa == Approx(lwd_modulus_MPa(def.lwd, first.loading_deflection_um)));
+  // Below the densest packing of equal spheres, pi / sqrt(18) = 0.7405 (Kepler): radii within
+  // +/- 10 % cannot pack denser (small spheres filling the large ones' holes needs a radius
+  // ratio below 0.414), nor can walls help. The floor 0.3 is a regression bound:
+  // the same 40-sphere specimen through the CLI (tests/cli/tiny-lwd.json) measured 0.389.
   CHECK(first.solid_fraction > 0.3);
-  CHECK(first.solid_fraction < 0.75);
+  CHECK(first.solid_fraction < std::numbers::pi / std::sqrt(18.0));
 
   // Second run: the drop comes from the cache; the rest is identical.
   const TestResult second = run_procedure(def, control);
@@ -367,7 +407,23 @@ TEST_CASE("DCP: cone placement, blows and a resumed run", "[procedures][slow]") 
   control.cache_dir = fresh_dir("dcp-cache");
   const TestResult first = run_procedure(def, control);
   REQUIRE(first.penetrations_mm.size() == 2);
+  check_phase_ends(def, first);
+  // The cone goes down into the specimen, and not through it. A single blow may end higher than
+  // it began (here -4.9 mm): the blow is capped at 0.05 s, while on this two-layer bed the cone
+  // bounces on a particle for longer (tests/cli/branch_cycle.sh); so each blow is bounded by
+  // the fill height both ways, and the cone ends below where it was placed.
+  INFO("placement " << first.initial_penetration_mm << " mm, blows " << first.penetrations_mm[0]
+                    << ", " << first.penetrations_mm[1] << " mm, fill " << first.fill_height_mm
+                    << " mm");
   CHECK(first.initial_penetration_mm > 0.0);
+  CHECK(first.initial_penetration_mm < first.fill_height_mm);
+  double depth_mm = first.initial_penetration_mm;
+  for (double p : first.penetrations_mm) {
+    CHECK(std::abs(p) < first.fill_height_mm);
+    depth_mm += p;
+  }
+  CHECK(depth_mm > 0.0);
+  CHECK(depth_mm < first.fill_height_mm);
   CHECK(first.dpi_mm_per_blow ==
         Approx((first.penetrations_mm[0] + first.penetrations_mm[1]) / 2).epsilon(1e-12));
   RunControl stopping = control;
