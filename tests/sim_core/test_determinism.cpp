@@ -5,8 +5,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 
+#include "sim_core/hash.hpp"
 #include "sim_core/liquid_bridge.hpp"
 #include "sim_core/moisture.hpp"
 #include "sim_core/named_scenes.hpp"
@@ -279,4 +281,94 @@ TEST_CASE("damaged or mismatched checkpoints are refused with a reason", "[check
   CHECK_THROWS_WITH(smaller.load_checkpoint(path), Catch::Contains("particles"));
   std::filesystem::remove(path);
   CHECK_THROWS_WITH(smaller.load_checkpoint(path), Catch::Contains("cannot open"));
+}
+
+namespace {
+
+std::vector<char> read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Writes the bytes back with the trailer (FNV-1a of all before it) recomputed, so the file
+// passes the checksum and the reader's later checks are reached.
+void write_signed(const std::string& path, std::vector<char> data) {
+  data.resize(data.size() - sizeof(std::uint64_t));
+  Fnv1a h;
+  h.bytes(data.data(), data.size());
+  const char* trailer = reinterpret_cast<const char*>(&h.h);
+  data.insert(data.end(), trailer, trailer + sizeof h.h);
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      .write(data.data(), static_cast<std::streamsize>(data.size()));
+}
+
+}  // namespace
+
+TEST_CASE("checkpoints refused after reading starts leave the world untouched", "[checkpoint]") {
+  const std::string good = scratch_path("good.ckpt"), bad = scratch_path("tampered.ckpt");
+  World w(busy_scene(Wetting::kDry, 1));
+  w.run_steps(10);
+  w.save_checkpoint(good);
+  const std::vector<char> bytes = read_bytes(good);
+  // The re-signing is the format's: the unmodified file signed again is the same file.
+  write_signed(bad, bytes);
+  REQUIRE(read_bytes(bad) == bytes);
+
+  World target(busy_scene(Wetting::kDry, 1));
+  target.run_steps(3);
+  const std::uint64_t before = target.state_hash();
+  const auto refused = [&](const std::string& path, const char* reason) {
+    INFO("expected refusal: " << reason);
+    CHECK_THROWS_WITH(target.load_checkpoint(path), Catch::Contains(reason));
+    CHECK(target.state_hash() == before);
+    CHECK(target.state().step == 3);
+  };
+  // Layout: 16 bytes of magic, a u32 format version, the engine version (u64 length and text),
+  // u64 particle count, u64 body count, then the state.
+  std::uint64_t text_length;
+  std::memcpy(&text_length, bytes.data() + 20, sizeof text_length);
+  const std::size_t count_at = 28 + text_length, bodies_at = count_at + 8;
+
+  std::vector<char> b = bytes;
+  b.resize(10);
+  std::ofstream(bad, std::ios::binary | std::ios::trunc).write(b.data(), 10);
+  refused(bad, "too short");
+
+  b = bytes;
+  b[0] = 'X';
+  write_signed(bad, b);
+  refused(bad, "not a wetbase checkpoint");
+
+  b = bytes;
+  b[16] = 2;  // format version 2
+  write_signed(bad, b);
+  refused(bad, "format version 2, this build reads 1");
+
+  b = bytes;
+  b[count_at] = static_cast<char>(b[count_at] + 1);
+  write_signed(bad, b);
+  refused(bad, "particles, the scene 400");
+
+  b = bytes;
+  b[bodies_at] = static_cast<char>(b[bodies_at] + 1);
+  write_signed(bad, b);
+  refused(bad, "bodies, the scene");
+
+  // Scenes that differ in one particle's radius or material: the whole state is read, then
+  // refused.
+  for (int field = 0; field < 2; ++field) {
+    SceneDef other = busy_scene(Wetting::kDry, 1);
+    if (field == 0)
+      other.particles[7].radius_m *= 1.001;
+    else
+      other.particles[7].material = 1;
+    World different(other);
+    different.run_steps(3);
+    const std::uint64_t different_before = different.state_hash();
+    CHECK_THROWS_WITH(different.load_checkpoint(good), Catch::Contains("radii or materials"));
+    CHECK(different.state_hash() == different_before);
+  }
+  // The good file still loads into the target, which then holds its state.
+  target.load_checkpoint(good);
+  CHECK(target.state_hash() == w.state_hash());
 }
