@@ -97,6 +97,32 @@ TEST_CASE("Liquid bridge volume: closed form, quadrature and the report's eq 12 
   CHECK(bridge_volume_m3(0.01, 1e-4, *phi * 1.01, 0.0) > 2e-9);
 }
 
+TEST_CASE("Liquid bridge force: eq 9 exactly from the bridge shape that holds the volume",
+          "[moisture][bridge]") {
+  // The gorge method: surface tension around the neck plus the Laplace pressure
+  // gamma (1/r1 - 1/r2) on its area, 2 pi gamma r2 + pi r2^2 gamma (1/r1 - 1/r2), which is
+  // eq 9's pi gamma r2 (r1 + r2) / r1; r1 and r2 by eqs 10-11 written out here, at the phi
+  // whose toroid holds the volume (the volume test above checks that toroid's volume).
+  const double gamma = 0.0756;
+  for (double theta : {0.0, 0.3}) {
+    for (double v_star : {1e-4, 1e-3, 1e-2}) {
+      for (double s_star : {0.0, 0.01, 0.03}) {
+        const double R = 0.005, s = s_star * R, v = v_star * R * R * R;
+        if (2.0 * s > lian_rupture_gap_m(v, theta))
+          continue;
+        const auto phi = half_filling_angle_rad(R, s, v, theta);
+        REQUIRE(phi);
+        CHECK(bridge_volume_m3(R, s, *phi, theta) == Approx(v).epsilon(1e-9));
+        const double r1 = (s + R * (1.0 - std::cos(*phi))) / std::cos(*phi + theta);
+        const double r2 = R * std::sin(*phi) - r1 * (1.0 - std::sin(*phi + theta));
+        const double gorge = 2.0 * kPi * gamma * r2 + kPi * r2 * r2 * gamma * (1.0 / r1 - 1.0 / r2);
+        INFO("theta " << theta << " V* " << v_star << " s/R " << s_star);
+        CHECK(bridge_force_direct_N(R, s, v, theta, gamma) == Approx(gorge).epsilon(1e-12));
+      }
+    }
+  }
+}
+
 TEST_CASE("Liquid bridge force: pendular-ring limit 2 pi gamma R cos(theta)",
           "[moisture][bridge]") {
   // At contact the force tends to 2 pi gamma R cos(theta) as V -> 0; the toroid's leading
@@ -117,10 +143,11 @@ TEST_CASE("Liquid bridge force: pendular-ring limit 2 pi gamma R cos(theta)",
 
 TEST_CASE("Liquid bridge force against Willett (2000) and Rabinovich (2005)",
           "[moisture][bridge]") {
-  // The toroidal meridian is an approximation of the Laplace-Young profile: against Willett's fit
-  // to exact solutions it was measured within 6.8 % for V/R^3 in [1e-3, 5e-2] up to rupture, and
-  // within 11 % at 1e-4; the tolerance 8 % covers the first and 12 % the second. Rabinovich's
-  // simpler form is checked where it is accurate itself (gap below half the rupture gap).
+  // Regression bounds, not derived ones: the toroidal meridian approximates the Laplace-Young
+  // profile and Willett's and Rabinovich's forms are fits to it, none with an accuracy stated
+  // here to derive a bound from. Measured (this code, up to half the rupture gap): the toroid
+  // within 6.7 % of Willett for V/R^3 in [1e-3, 5e-2] and 10.7 % at 1e-4 (bounds 8 % and 12 %),
+  // and within 14.9 % of Rabinovich (bound 15 %). The exact check of eq 9 is the test above.
   for (double v_star : {1e-4, 1e-3, 1e-2, 5e-2}) {
     const double rupture_half = 0.5 * lian_rupture_gap_m(v_star, 0.0);
     const double tol = v_star < 1e-3 ? 0.12 : 0.08;

@@ -71,21 +71,27 @@ TEST_CASE("Gupta-Larson table loads with its units and confidence", "[moisture][
 }
 
 TEST_CASE("Gupta-Larson inversion reproduces report Table 4", "[moisture][composition]") {
-  // At the report's bulk density, about 1.6 g/cm^3, every empirical suction within 15 % (the
-  // issue's bound: the report does not state its density, and the table is printed to 3 digits).
+  // At the library's default bulk density, 1.6 g/cm^3, every empirical suction within 15 %: a
+  // regression bound, not a derived one (the report does not state its density, so nothing bounds
+  // the difference a density makes); measured, the seven rows lie 5.2 to 11.8 % below Table 4.
   for (const Table4Row& row : kTable4) {
     const SuctionEstimate s =
         suction_from_moisture(table(), sand_silt(row.silt_pct, 1.6), row.moisture_vol_pct / 100.0);
     INFO("w_v " << row.moisture_vol_pct << " silt " << row.silt_pct << ": " << s.suction_kPa
                 << " kPa vs " << row.suction_kPa);
     CHECK(s.suction_kPa == Approx(row.suction_kPa).epsilon(0.15));
+    // Eq 18 scales by the size ratio 5, and 5 x a 3-digit value is Table 4's model column
+    // exactly: to round-off.
     CHECK(dem_suction_kPa(row.suction_kPa, kReportDemToPrototypeSizeRatio) ==
-          Approx(row.model_suction_kPa).epsilon(0.01));
+          Approx(row.model_suction_kPa).epsilon(1e-12));
     CHECK_FALSE(s.skipped_suspect_row);  // Table 4 lies between -0.04 and -0.6 bar
   }
   // The density that fits Table 4 best (scan at 0.001 g/cm^3 over the densities at which every
   // row is inside the regression's range): the report's values are most consistent with
-  // 1.58 g/cm^3, where every suction is within 4 %.
+  // 1.58 g/cm^3, where every suction is within 4 % (a regression bound: measured 0.7 to 3.1 %).
+  // Printing to 3 digits explains at most 0.9 % (0.05 of 5.5 kPa), so the report computed its
+  // table somewhat differently (not resolved). The rms bound 3 % is a regression bound too
+  // (measured 2.1 %).
   double best = 0.0, best_error = 1e9;
   for (double rho = 1.45; rho <= 1.67; rho += 0.001) {
     const double e = table4_rms_log_error(rho);
