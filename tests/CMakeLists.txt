@@ -57,6 +57,11 @@ set_tests_properties(cli.bench_small PROPERTIES FIXTURES_SETUP bench_bed)
 add_test(NAME cli.bench_small_no_huge_pages COMMAND ${BENCH_SMALL} no-huge-pages ${WETBASE_EXE}
          ${CMAKE_CURRENT_BINARY_DIR}/bench-cache-no-huge-pages ${CMAKE_CURRENT_BINARY_DIR}/bench-small.json)
 set_tests_properties(cli.bench_small_no_huge_pages PROPERTIES FIXTURES_REQUIRED bench_bed)
+# A damaged cached bed is refused, said so, and settled again to the same state.
+add_test(NAME cli.bench_small_corrupt_cache COMMAND ${BENCH_SMALL} corrupt-cache ${WETBASE_EXE}
+         ${CMAKE_CURRENT_BINARY_DIR}/bench-cache-corrupt ${CMAKE_CURRENT_BINARY_DIR}/bench-cache
+         ${CMAKE_CURRENT_BINARY_DIR}/bench-small.json)
+set_tests_properties(cli.bench_small_corrupt_cache PROPERTIES FIXTURES_REQUIRED bench_bed)
 
 # Virtual tests through the command line: bad options and scenes are refused with the field
 # and its range (exit 2); a stopped and resumed run matches a straight one.
@@ -73,6 +78,10 @@ add_test(NAME cli.lwd_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume.sh $
 add_test(NAME cli.lwd_resume_older_progress COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume.sh
          ${WETBASE_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/tiny-lwd.json
          ${CMAKE_CURRENT_BINARY_DIR}/resume-older-work 150000 older)
+# --resume refuses a missing folder, a malformed progress.json, a damaged or missing checkpoint
+# and options that change the run, leaving it as it was; a damaged specimen cache is dropped again.
+add_test(NAME cli.lwd_resume_refusals COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume_refusals.sh ${WETBASE_EXE}
+         ${CMAKE_CURRENT_SOURCE_DIR}/cli/tiny-lwd.json ${CMAKE_CURRENT_BINARY_DIR}/resume-refusals-work 150000)
 # A finished run branched into one more cycle or blow (bench/branch_run.py, docs/accuracy.md).
 add_test(NAME cli.lwd_branch_cycle COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/branch_cycle.sh
          ${WETBASE_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/tiny-lwd.json
@@ -100,6 +109,8 @@ add_test(NAME cli.lwd_option_needs_model COMMAND ${EXPECT} 2 "\"field\":\"--silt
 add_test(NAME cli.fit_synthetic COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/fit_synthetic.py ${WETBASE_EXE}
          ${CMAKE_CURRENT_SOURCE_DIR}/cli/synthetic-sweep.jsonl ${CMAKE_CURRENT_BINARY_DIR}/synthetic-fit.json)
 set_tests_properties(cli.fit_synthetic PROPERTIES FIXTURES_SETUP synthetic_fit)
+add_test(NAME cli.fit_malformed_jsonl COMMAND ${EXPECT} 2 "malformed-sweep.jsonl:2: malformed JSON" --
+         ${WETBASE_EXE} fit --results ${CMAKE_CURRENT_SOURCE_DIR}/cli/malformed-sweep.jsonl)
 add_test(NAME cli.predict_table COMMAND ${EXPECT} 0 "\"available\":false.*\"dpi_mm_per_blow\":[0-9.]+.*\"deflection_um\":[0-9.]+.*\"target_table\":\"report-planes-reconstruction.csv\"" --
          ${WETBASE_EXE} predict --gn 4.2 --moisture-pct 8.5 --json)
 add_test(NAME cli.predict_with_fit COMMAND ${EXPECT} 0 "\"fit_id\":\"fit-[0-9a-f]+\".*\"lwd\":\\{.*\"deflection_um\"" --

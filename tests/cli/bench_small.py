@@ -10,6 +10,9 @@ Usage:
       The same command with WETBASE_HUGE_PAGES=0 and a bed settled afresh in its own CACHE_DIR:
       huge pages off, and the same state hash as REFERENCE.json (the page size changes where the
       arrays lie, never a bit of the state).
+  bench_small.py corrupt-cache EXE CACHE_DIR SOURCE_CACHE_DIR REFERENCE.json
+      SOURCE_CACHE_DIR copied to CACHE_DIR with a byte of its bed flipped: the bed is refused with
+      a message, settled again, and gives REFERENCE.json's state hash.
   bench_small.py instrument EXE CACHE_DIR SCENE
       The plate's load cycle (lwd-cycle) or the cone's blow (dcp-blow) on the cached bed: the
       bed comes from the cache, and the body moves down in the timed steps.
@@ -85,6 +88,32 @@ def main(argv):
         # that never moves) or an upward one fails.
         expect(f"the body moved down ({d} mm > 0)", isinstance(d, (int, float)) and d > 0)
         expect("a load at the end", isinstance(r.get("body_load_kN"), (int, float)))
+    elif mode == "corrupt-cache":
+        # A copy of bench_bed's cache with one byte of the settled bed flipped: the bed is refused,
+        # said so, and settled again to the same state as the reference's.
+        source, reference_path = argv[3], argv[4]
+        with open(reference_path) as f:
+            reference = json.load(f)
+        shutil.rmtree(cache, ignore_errors=True)
+        shutil.copytree(source, cache)
+        beds = [n for n in os.listdir(cache) if n.endswith(".ckpt")]
+        expect(f"one cached bed to damage ({beds})", len(beds) == 1)
+        path = os.path.join(cache, beds[0])
+        data = bytearray(open(path, "rb").read())
+        data[len(data) // 2] ^= 0x5A
+        open(path, "wb").write(data)
+        command = [exe] + BENCH + ["--cache-dir", cache, "--steps", "200"]
+        proc = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        err = proc.stderr.decode("utf-8", "replace")
+        sys.stderr.write(err)
+        if proc.returncode != 0:
+            fail(f"exit status {proc.returncode}, expected 0")
+        r = json.loads(proc.stdout.decode())
+        expect("the damaged bed refused, and said so",
+               re.search(r"cached bed refused, rebuilding: .*checksum mismatch", err) is not None)
+        expect("the bed settled again", r.get("bed_from_cache") is False)
+        expect(f"the same state hash as from the undamaged bed ({r.get('state_hash')})",
+               r.get("state_hash") == reference.get("state_hash"))
     else:
         fail(f"unknown mode {mode}")
     return 0
