@@ -192,6 +192,31 @@ TEST_CASE("Liquid bridge table is within 0.5 % of the direct solve", "[moisture]
     INFO("volume " << volume << " worst relative error " << worst);
     CHECK(worst < 0.005);
   }
+  // At a contact angle other than 0 and between unequal spheres (through the lanes' path,
+  // which takes the Derjaguin radius of the two): the same bound against the direct solve at
+  // that radius. (0.5 % is the table's accuracy target, not derived from its node spacing;
+  // measured: 0.06 % above, 0.016 % here.)
+  for (double theta : {0.0, 0.4}) {
+    for (double volume : {5e-9, 4e-8}) {
+      const LiquidBridgeTable table(volume, theta, 3.15e-3, 12.1e-3);
+      std::mt19937_64 rng(11);
+      std::uniform_real_distribution<double> unit(0.0, 1.0);
+      double worst = 0.0;
+      for (int k = 0; k < 400; ++k) {
+        const double s = unit(rng) * 0.999 * table.rupture_half_separation_m();
+        const double ra = 3.15e-3 + unit(rng) * (12.1e-3 - 3.15e-3);
+        const double rb = 3.15e-3 + unit(rng) * (12.1e-3 - 3.15e-3);
+        const double overlap = -2.0 * s;
+        double lane = 0.0;
+        table.gap_forces_N(1.0, &overlap, &ra, &rb, &lane, 1);
+        const double direct =
+            bridge_force_direct_N(derjaguin_radius_m(ra, rb), s, volume, theta, 1.0);
+        worst = std::max(worst, std::abs(lane / direct - 1.0));
+      }
+      INFO("theta " << theta << " volume " << volume << " worst relative error " << worst);
+      CHECK(worst < 0.005);
+    }
+  }
   // A bridge too large to be pendular is refused with the quantity named.
   CHECK_THROWS_WITH(LiquidBridgeTable(1e-3, 0.0, 0.005, 0.005),
                     Catch::Contains("beyond the pendular range"));
