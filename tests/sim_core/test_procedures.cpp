@@ -438,6 +438,18 @@ TEST_CASE("DCP: cone placement, blows and a resumed run", "[procedures][slow]") 
   const TestResult resumed = run_procedure(def, resuming, &saved);
   CHECK(resumed.state_hash == first.state_hash);
   CHECK(resumed.penetrations_mm == first.penetrations_mm);
+
+  // The whole procedure on 2 threads, the drop included (its own cache): the same state and
+  // results, as forces are summed in a fixed order whatever the thread count.
+  ProcedureDef two = def;
+  two.laws.threads = 2;
+  RunControl two_control;
+  two_control.cache_dir = fresh_dir("dcp-cache-2-threads");
+  const TestResult on_two = run_procedure(two, two_control);
+  CHECK_FALSE(on_two.specimen_from_cache);
+  CHECK(on_two.state_hash == first.state_hash);
+  CHECK(on_two.penetrations_mm == first.penetrations_mm);
+  CHECK(on_two.initial_penetration_mm == first.initial_penetration_mm);
 }
 
 TEST_CASE("Procedure definitions are validated with the field and range", "[procedures]") {
