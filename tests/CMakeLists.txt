@@ -162,3 +162,15 @@ foreach(instrument_scene lwd-cycle dcp-blow)
                        PASS_REGULAR_EXPRESSION
                        "\"body_displacement_mm\":[0-9][0-9.e+-]*,\"body_load_kN\":[0-9.e+-]+.*\"scene\":\"${instrument_scene}\"")
 endforeach()
+
+# --- db/ (issue [database]): the SQLite layer on its own, real files and processes ----------
+add_executable(wetbase_db_tests
+  main.cpp
+  db/test_schema.cpp
+  db/test_sweeps.cpp
+  db/test_queue.cpp
+  db/test_failures.cpp
+)
+target_include_directories(wetbase_db_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(wetbase_db_tests PRIVATE wetbase_db Catch2::Catch2 wetbase_warnings)
+catch_discover_tests(wetbase_db_tests TEST_PREFIX "db.")
