@@ -8,6 +8,7 @@ add_library(wetbase_db
   sweeps.cpp
   queue.cpp
   fits.cpp
+  locks.cpp
 )
 target_include_directories(wetbase_db PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(wetbase_db PUBLIC SQLite::SQLite3 PRIVATE nlohmann_json::nlohmann_json

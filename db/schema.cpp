@@ -92,6 +92,16 @@ CREATE TABLE fit_inputs (
 ) WITHOUT ROWID;
 CREATE INDEX fit_inputs_run ON fit_inputs (run_id);
 )sql",
+    // 3: named locks with an expiry, for work that one process at a time may do (the nightly
+    // job, building one dry specimen).
+    R"sql(
+CREATE TABLE locks (
+  name TEXT PRIMARY KEY,                   -- e.g. "nightly", "specimen:standard:seed3"
+  holder TEXT NOT NULL,
+  acquired_unix_ms INTEGER NOT NULL,
+  expires_unix_ms INTEGER NOT NULL
+) WITHOUT ROWID;
+)sql",
 };
 
 Error too_new(const Database& db, int found) {

@@ -7,7 +7,7 @@ namespace wetbase::db {
 // The schema version this binary writes (PRAGMA user_version). db/README.md has the rule:
 // migrations are append-only; each one moves the file from version n - 1 to n in one
 // transaction, and a released migration is never edited.
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 // PRAGMA application_id of a wetbase database ("WETB" in ASCII).
 inline constexpr std::int64_t kApplicationId = 0x57455442;
 

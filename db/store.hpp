@@ -69,6 +69,19 @@ class Store {
                                    const ResultRecord& result,
                                    const std::vector<History>& histories = {});
 
+  // Requeues the failed runs of a sweep with their attempts reset (the error is kept until the
+  // next run ends). Returns how many; reopens the sweep when any.
+  int requeue_failed(std::int64_t sweep_id);
+
+  // --- named locks (work one process at a time may do) ---
+  // Takes the lock `name` for `holder` until now + ttl if it is free, expired, or already
+  // `holder`'s (then renewed). false: another holder has it. One statement under the write lock.
+  bool try_lock(const std::string& name, const std::string& holder, std::chrono::milliseconds ttl);
+  // Releases the lock if `holder` has it; false otherwise.
+  bool unlock(const std::string& name, const std::string& holder);
+  // The current holder of an unexpired lock.
+  std::optional<std::string> lock_holder(const std::string& name);
+
   // --- results and histories ---
   std::optional<StoredResult> result(std::int64_t run_id);
   std::optional<std::string> history(std::int64_t run_id, const std::string& name);

@@ -170,6 +170,7 @@ add_executable(wetbase_db_tests
   db/test_sweeps.cpp
   db/test_queue.cpp
   db/test_failures.cpp
+  db/test_crash.cpp
 )
 target_include_directories(wetbase_db_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(wetbase_db_tests PRIVATE wetbase_db Catch2::Catch2 wetbase_warnings)

@@ -131,7 +131,7 @@ TEST_CASE("A job's result is stored exactly once", "[db]") {
   }
 }
 
-TEST_CASE("A failing job is retried up to max attempts, then marked failed with its error",
+TEST_CASE("A failing job is retried up to max attempts and then marked failed with its error",
           "[db]") {
   TempDir dir;
   Store store(dir.file("retry.db"));

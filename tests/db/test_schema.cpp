@@ -34,14 +34,14 @@ TEST_CASE("A fresh file is migrated to the current schema with WAL and foreign k
                      "SELECT group_concat(name, ',') FROM (SELECT name FROM sqlite_schema "
                      "WHERE type = 'table' ORDER BY name)");
     REQUIRE(tables.step());
-    CHECK(tables.text(0) == "fit_inputs,fits,histories,results,runs,sweeps");
+    CHECK(tables.text(0) == "fit_inputs,fits,histories,locks,results,runs,sweeps");
   }
   // Reopening migrates nothing.
   Database again(path);
   CHECK(migrate(again) == kSchemaVersion);
 }
 
-TEST_CASE("A version 1 file is upgraded to version 2 keeping its rows", "[db]") {
+TEST_CASE("A version 1 file is upgraded to the current version keeping its rows", "[db]") {
   TempDir dir;
   const std::string path = dir.file("v1.db");
   {
@@ -64,7 +64,7 @@ TEST_CASE("A version 1 file is upgraded to version 2 keeping its rows", "[db]") 
     CHECK(fits.int64(0) == 0);
   }
   Store store(path);
-  CHECK(store.schema_version() == 2);
+  CHECK(store.schema_version() == kSchemaVersion);
   const auto run = store.run(7);
   REQUIRE(run);
   CHECK(run->status == RunStatus::kDone);
@@ -82,7 +82,29 @@ TEST_CASE("A version 1 file is upgraded to version 2 keeping its rows", "[db]") 
   CHECK(store.integrity_check().ok);
 }
 
-TEST_CASE("A file with a newer schema is refused, naming both versions", "[db]") {
+TEST_CASE("Each previous schema version upgrades to the current one", "[db]") {
+  for (int from = 1; from < kSchemaVersion; ++from) {
+    INFO("from version " << from);
+    TempDir dir;
+    const std::string path = dir.file("previous.db");
+    {
+      Database db(path);
+      migrate(db, from);
+      REQUIRE(schema_version(db) == from);
+    }
+    Store store(path);
+    CHECK(store.schema_version() == kSchemaVersion);
+    // Something of every version works on the upgraded file.
+    const std::int64_t sweep = store.create_sweep(R"({"grid":"upgrade"})", {}).sweep_id;
+    const std::int64_t run = store.insert_finished_run(sweep, wetbase::db::testing::lwd_runs(1)[0],
+                                                       wetbase::db::testing::lwd_result(1, "u"));
+    store.insert_fit(R"({"fit_id":"fit-u"})", "fit-u", {run}, true);
+    CHECK(store.try_lock("nightly", "me", std::chrono::seconds(60)));
+    CHECK(store.integrity_check().ok);
+  }
+}
+
+TEST_CASE("A file with a newer schema is refused naming both versions", "[db]") {
   TempDir dir;
   const std::string path = dir.file("newer.db");
   { Store store(path); }
@@ -106,7 +128,7 @@ TEST_CASE("A file with a newer schema is refused, naming both versions", "[db]")
   CHECK(schema_version(db) == kSchemaVersion + 5);
 }
 
-TEST_CASE("An SQLite file of another program is refused, not migrated", "[db]") {
+TEST_CASE("An SQLite file of another program is refused and not migrated", "[db]") {
   TempDir dir;
   const std::string path = dir.file("other.db");
   {
