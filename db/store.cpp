@@ -150,7 +150,8 @@ ResultRecord ResultRecord::from_json(const std::string& result_json) {
 }
 
 Store::Store(const std::string& path, StoreOptions options)
-    : db_(path, OpenOptions{options.busy_timeout_ms, true}), options_(std::move(options)) {
+    : db_(path, OpenOptions{options.busy_timeout_ms, options.create}),
+      options_(std::move(options)) {
   labelled("open database", [&] { return migrate(db_); });
 }
 

@@ -20,6 +20,9 @@ namespace wetbase::db {
 
 struct StoreOptions {
   int busy_timeout_ms = 5000;  // (unit: ms)
+  // Create the file when missing; false (e.g. `wetbase db check`): a missing file is an Error
+  // of kind kCannotOpen.
+  bool create = true;
   // Current time (unit: ms since the Unix epoch); empty: the system clock. Tests set it to
   // expire leases without sleeping.
   std::function<std::int64_t()> clock_unix_ms;

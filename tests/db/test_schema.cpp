@@ -1,6 +1,8 @@
 // Schema, migrations and the connection settings, on real files.
 #include <catch2/catch.hpp>
 
+#include <filesystem>
+
 #include "db/schema.hpp"
 #include "db/store.hpp"
 #include "tests/db/db_test_util.hpp"
@@ -161,4 +163,21 @@ TEST_CASE("Processes opening a fresh file at once migrate it exactly once", "[db
   Store store(path);
   CHECK(store.schema_version() == kSchemaVersion);
   CHECK(store.integrity_check().ok);
+}
+
+TEST_CASE("A missing file is created or refused as asked", "[db]") {
+  TempDir dir;
+  StoreOptions options;
+  options.create = false;
+  try {
+    Store store(dir.file("missing.db"), options);
+    FAIL("a missing file opened without create");
+  } catch (const Error& e) {
+    CHECK(e.kind() == ErrorKind::kCannotOpen);
+    CHECK(std::string(e.what()).find(dir.file("missing.db")) != std::string::npos);
+  }
+  CHECK_FALSE(std::filesystem::exists(dir.file("missing.db")));
+  { Store created(dir.file("missing.db")); }
+  Store reopened(dir.file("missing.db"), options);
+  CHECK(reopened.schema_version() == kSchemaVersion);
 }
