@@ -185,3 +185,16 @@ catch_discover_tests(wetbase_engine_tests)
 add_executable(wetbase_golden_gen sim_core/golden/golden_gen.cpp)
 target_include_directories(wetbase_golden_gen PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(wetbase_golden_gen PRIVATE wetbase_sim_core wetbase_warnings)
+
+# --- db/ (issue [database]): the SQLite layer on its own, real files and processes ----------
+add_executable(wetbase_db_tests
+  main.cpp
+  db/test_schema.cpp
+  db/test_sweeps.cpp
+  db/test_queue.cpp
+  db/test_failures.cpp
+  db/test_crash.cpp
+)
+target_include_directories(wetbase_db_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(wetbase_db_tests PRIVATE wetbase_db Catch2::Catch2 wetbase_warnings)
+catch_discover_tests(wetbase_db_tests TEST_PREFIX "db.")
