@@ -6,6 +6,10 @@ add_library(wetbase_sim_core
   rigid_bodies.cpp
   time_step.cpp
   world.cpp
+  scene_validation.cpp
+  pair_partition.cpp
+  force_pass.cpp
+  health_check.cpp
   load_balance.cpp
   checkpoint.cpp
   generate.cpp

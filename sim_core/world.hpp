@@ -7,11 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "sim_core/contact_batch.hpp"
 #include "sim_core/material.hpp"
 #include "sim_core/neighbor_grid.hpp"
 #include "sim_core/scene.hpp"
-#include "sim_core/thread_team.hpp"
 #include "sim_core/time_step.hpp"
 #include "sim_core/vec3.hpp"
 
@@ -71,7 +69,7 @@ struct Model {
   double skin_m = 0.0;  // Verlet skin
   // Narrower skin of the pairs each step evaluates: the listed pairs within it of their range
   // at the last filtering (min(skin, kActiveSkinFractionOfMinRadius r_min)). It is the least:
-  // a pair of fast particles gets a wider one (World::choose_active_skins).
+  // a pair of fast particles gets a wider one (choose_active_skins, pair_partition.cpp).
   double active_skin_m = 0.0;
   double moisture_range_m = 0.0;  // largest gap with a moisture force (0 when dry)
   // Upper bound on the relative speed the moisture force alone can give two of the smallest
@@ -124,11 +122,16 @@ struct Health {
   std::uint32_t fastest_particle = 0;
 };
 
+struct WorldInternals;
+
 class World {
  public:
   // Validates the scene (throws SceneError naming the field), derives the model and the initial
   // state, builds the neighbour list and evaluates the forces at t = 0.
   explicit World(const SceneDef& scene);
+  World(World&&) noexcept;
+  World& operator=(World&&) noexcept;
+  ~World();
 
   // One velocity-Verlet step. Throws SimulationError when the health check fails.
   void step();
@@ -171,21 +174,21 @@ class World {
   // by both blocks, so the force pass runs active_pair_count() + this many lanes.
   std::size_t active_cross_pair_count() const;
   // Particles that another block reads as a ghost record.
-  std::size_t ghost_count() const { return partition_.ghost.size(); }
+  std::size_t ghost_count() const;
   // How often the threads' split was redone from measured times (rebalance_blocks).
-  std::uint64_t thread_rebalance_count() const { return partition_.rebalances; }
+  std::uint64_t thread_rebalance_count() const;
   // Each particle's share of the active skin at the last filtering (choose_active_skins).
-  const std::vector<double>& active_half_skins_m() const { return partition_.active_half_skin_m; }
+  const std::vector<double>& active_half_skins_m() const;
   // Steps timed in the balancer's current window (list builds do not restart it).
-  std::uint64_t balance_window_steps() const { return partition_.steps_timed; }
+  std::uint64_t balance_window_steps() const;
   // How often the force pass refiltered the active pairs (after every list build, and when a
   // particle had moved 0.45 active skins since the last filtering).
-  std::uint64_t active_pair_filter_count() const { return partition_.filters; }
+  std::uint64_t active_pair_filter_count() const;
   // Re-splits the particles among threads as if particle i cost rate_per_particle[i] times the
   // work model (the balancer's own estimate otherwise). For tests: results do not depend on it.
   void set_thread_cost_rates(std::vector<double> rate_per_particle);
   // The first particle of each thread's block, and the particle count at the end.
-  const std::vector<std::uint32_t>& thread_block_begin() const { return partition_.block_begin; }
+  const std::vector<std::uint32_t>& thread_block_begin() const;
   const Health& last_health() const { return health_; }
   // Runs the health check now; throws SimulationError when it fails.
   void check_health();
@@ -202,161 +205,22 @@ class World {
 
  private:
   // Forces and torques of the current state; with second_half_kick, also the second half kick
-  // of velocity Verlet for the particles, fused into the same pass.
+  // of velocity Verlet for the particles, fused into the same pass (force_pass.cpp).
   void compute_forces(bool second_half_kick = false);
-  template <class Moisture>
-  void compute_forces_with(const Moisture& law, bool second_half_kick);
   void rebuild_neighbors();
   // Derives from a new neighbour list what the pair pass needs: the per-pair coefficients, the
-  // particles near the container and the split of the work among threads.
+  // particles near the container and the split of the work among threads (pair_partition.cpp).
   void prepare_pair_pass();
-  // Splits the particles and their pairs into one block per thread, balanced by the work model
-  // times the measured cost rates; the neighbour list must hold every pair's history (as it
-  // does between steps).
-  void partition_pairs();
-  // Lists the particles that may touch a body (PairPartition::near_bodies) from the bodies'
-  // present heights; each block's range of them is the split's to set (split_near_list).
-  void list_near_bodies();
-  // Copies block's ghost particles from the state (after its drift, and at every split).
-  void pack_ghosts(std::size_t block);
-  // Each particle's share of the active skin and its displacement limit, from its speed, at a
-  // filtering.
-  void choose_active_skins();
-  // Each step on several threads, records each block's busy time per unit of modeled work;
-  // every kRebalanceWindowSteps steps, when the blocks' median rates predict a step more than
-  // kRebalanceThreshold over the mean (rebalance_corrections), corrects the cost rates by them
-  // and splits again.
-  void rebalance_blocks();
   // Makes `law` the scene's, with what it leaves to the particles filled in, and derives its
   // range and speed bound (constructor and set_moisture).
   void adopt_moisture(const MoistureLaw& law);
 
   Model model_;
   State state_;
-  // How the pair pass splits among threads (derived from the neighbour list, not state).
-  // Block b owns particles [block_begin[b], block_begin[b + 1]) and the pairs whose first
-  // particle it owns. A pair whose second particle lies in a later block ("cross" pair) is
-  // evaluated by both blocks, as LAMMPS does with newton off for ghost pairs: the second's
-  // block first (for the second particle only, its history copy in a slot), the first's among
-  // its pairs (for the first only, its history copy in the list). Both evaluate the same
-  // values in the same way, so the copies stay bit-identical, no result crosses between
-  // threads, and every particle sums its pairs in ascending pair order.
-  // One split serves every pass of a step (integration, both phases), so that a particle's
-  // data stay in one core's cache from step to step.
-  struct PairPartition {
-    std::vector<std::uint32_t> block_begin;
-    // Particles within a skin of the floor (near_floor) and of the cylinder (near_cylinder)
-    // when the list was built, ascending; those of block b are [begin[b], begin[b + 1]).
-    // walls_near: how many of the two each particle was near (a term of the split's work model).
-    struct NearWall {
-      std::vector<std::uint32_t> particles;
-      std::vector<std::uint32_t> begin;
-    };
-    NearWall near_floor, near_cylinder;
-    // Particles that may touch a body before the bodies are listed again (near_bodies): those
-    // whose top came within a skin of near_bodies_z_m, the lowest body's lowest point (a disc's
-    // bottom face, the cone-rod's tip) when they were listed, from where the neighbour list was
-    // built. A particle moves less than half a skin from there before the next build, so the
-    // listing holds while no body has gone more than half a skin below near_bodies_z_m; the
-    // force pass lists them again when one has. The others lie below every body and are not
-    // visited: their body histories were cleared at the listing, as a visit would clear them.
-    NearWall near_bodies;
-    double near_bodies_z_m = 0.0;
-    std::vector<std::uint8_t> walls_near;
-    std::vector<std::uint32_t> first_offset;  // pairs of first particle i: [i], [i + 1])
-    std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> incoming;  // (pair, slot)
-    // Per cross pair, in ascending pair order: the second particle's copy of its tangential
-    // history (the first's is in the list).
-    std::vector<Vec3> cross_history_m;
-    // The pairs the force pass visits, per block: those whose first particle it owns (its own,
-    // both particles in the block, and apart from them its outgoing cross pairs, the second in
-    // a later block), and its incoming cross pairs as (pair, slot); those within the active
-    // skin of their range when filtered, in ascending pair order. A pair's active skin is the
-    // sum of its particles' shares (active_half_skin_m). Refiltered after every list build and
-    // when a particle has moved 0.9 of its share since the last filtering, so no pair left out
-    // can come into range before the next: the forces are those of the whole list, bit for
-    // bit.
-    std::vector<std::vector<std::uint32_t>> active_pairs;
-    std::vector<std::vector<std::uint32_t>> active_outgoing;
-    std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> active_incoming;
-    std::vector<Vec3> position_at_filter_m;
-    // Per particle, at the last filtering: its share of the active skin (a pair is visited when
-    // within the sum of its particles' shares of its range) and the squared displacement after
-    // which the pairs are filtered again.
-    std::vector<double> active_half_skin_m;
-    std::vector<double> filter_limit_sq;
-    bool uniform_active_skin = true;
-    // The active skin of listed pair k: the sum of its particles' shares (`uniform_skin_m`, the
-    // model's active skin, when every particle has the least share).
-    double pair_active_skin_m(const NeighborList& nl, std::size_t k, double uniform_skin_m) const {
-      return uniform_active_skin
-                 ? uniform_skin_m
-                 : active_half_skin_m[nl.first[k]] + active_half_skin_m[nl.second[k]];
-    }
-    bool filter_pending = true;
-    std::uint64_t filters = 0;
-    // Ghosts: the particles of cross pairs, packed by their own block right after its drift
-    // and at every split (ghost_particle ascending, block b's are [ghost_begin[b], [b + 1])),
-    // so that the other block reads them as one contiguous run instead of scattered lines
-    // another core has just written.
-    // 16-byte aligned for the packing's streamed stores (pack_ghosts).
-    struct alignas(16) Ghost {
-      Vec3 position_m, velocity_m_per_s, angular_velocity_rad_per_s;
-      double radius_m;
-    };
-    std::vector<Ghost> ghost;
-    std::vector<std::uint32_t> ghost_particle;
-    std::vector<std::uint32_t> ghost_begin;
-    std::vector<std::uint32_t> ghost_of_particle;  // per particle, ~0 for none
-    // Balancing: each particle's relative cost per unit of the work model, corrected from the
-    // blocks' measured busy times (rebalance_blocks); not state, results do not depend on it.
-    std::vector<double> cost_rate;
-    std::vector<double> modeled_cost;  // per block, at the split
-    // The balancer's window, which list builds do not interrupt: per block, the seconds its
-    // passes took in this step, and for every step of the window that time per unit of the
-    // modeled cost of the split the step ran with.
-    struct alignas(64) BusyTime {
-      double seconds = 0.0;
-    };
-    std::vector<BusyTime> busy;
-    std::vector<std::vector<double>> seconds_per_cost;
-    std::uint64_t steps_timed = 0;
-    std::uint64_t rebalances = 0;
-    void reset_balance_window(std::size_t blocks) {
-      busy.assign(blocks, {});
-      seconds_per_cost.resize(blocks);
-      for (auto& samples : seconds_per_cost)
-        samples.clear();
-      steps_timed = 0;
-    }
-  };
-  PairPartition partition_;
-  // Kernel scratch, one per block: its batch, and the moist pass's gap lanes. Each block's sits
-  // in pages of its own, a guard page past the last. Side by side, the lower block's thread,
-  // going through the end of its batch, slowed the next block's pair passes by a third on two
-  // threads (their lane listing by half), although no line was shared; most likely the
-  // hardware prefetchers ran ahead into the next lines, which the other thread writes at every
-  // lane (docs/performance.md, "The blocks' batches a page apart").
-  struct alignas(4096) BlockScratch {
-    ContactBatch batch;
-    ContactBatch gap_batch;
-    char guard[4096];
-  };
-  std::vector<BlockScratch> scratch_;
-  // Per block and body: the z forces of the block's lanes with that body, in lane order (by
-  // particle), summed after the parallel pass in block order. That is every particle's force
-  // in ascending order, bit for bit (from +0, a zero added changes no sum), without the zeros
-  // of the particles apart from the body (a serial add per particle per body each step).
-  std::vector<std::vector<std::vector<double>>> body_force_terms_N_;
   Health health_;
   bool rebuild_pending_ = false;
-  // The scene's threads, one per block; every parallel pass of the world runs on it.
-  std::unique_ptr<ThreadTeam> team_;
-  // Each block's displacement tests in the step's first pass, a line each.
-  struct alignas(64) BlockFlags {
-    bool moved = false, moved_active = false;
-  };
-  std::vector<BlockFlags> block_moved_;
+  // The threads, the split of the pair pass among them and its scratch (world_internal.hpp).
+  std::unique_ptr<WorldInternals> internals_;
 };
 
 // Validates a scene; throws SceneError for the first problem found.
