@@ -37,8 +37,13 @@ struct BothSums {
   }
 };
 
+// The parts of the pass below were the lambdas of one function; their definitions outside the
+// classes are `inline`, as a lambda's call operator is, so that GCC's inliner treats them
+// alike: without it the dry pass kept its flush out of line, its lane counts in memory, and
+// the dense bed's step was 2-3 % slower.
+
 // What every part of one force pass reads: the model, the state it writes, the split, and the
-// laws' constants.
+// pair law's constants.
 template <class Moisture>
 struct ForcePass {
   ForcePass(const Moisture& moisture, const Model& model, State& state, WorldInternals& internals)
@@ -49,9 +54,7 @@ struct ForcePass {
         part(internals.partition),
         in(internals),
         dt(model.time_step_s),
-        alpha(model.scene.damping_alpha),
         mu(model.scene.particle_friction),
-        mu_wall(model.scene.wall_friction),
         rotate_history(model.scene.tangential_history == TangentialHistory::kRotated),
         x(state.position_m),
         v(state.velocity_m_per_s),
@@ -63,6 +66,8 @@ struct ForcePass {
   void pair_forces(std::size_t b, bool filter);
   void surface_forces_and_kick(std::size_t b, bool second_half_kick);
   void sum_body_forces();
+  // The pairs of `pairs` in order through PairBatches, slot_of(entry) giving (pair, history
+  // slot); first_ghost(i) and second_ghost(j) the ghost standing for each particle.
   template <bool kGhosts, class Pairs, class Slot, class FirstGhost, class SecondGhost, class Emit>
   void evaluate_pairs(const Pairs& pairs, const Slot& slot_of, Vec3* history, ContactBatch& batch,
                       ContactBatch& gap_batch, const FirstGhost& first_ghost,
@@ -75,9 +80,7 @@ struct ForcePass {
   PairPartition& part;
   WorldInternals& in;
   const double dt;
-  const double alpha;
   const double mu;
-  const double mu_wall;
   const bool rotate_history;
   const std::vector<Vec3>& x;
   const std::vector<Vec3>& v;
@@ -88,10 +91,9 @@ struct ForcePass {
 // Pairs in batches of the vectorised kernel: add(k, slot, ...) lists pair k, in order, with the
 // index of its tangential history in `history`. A pair out of range gets its history cleared;
 // every other pair's contribution goes, in the same order, to emit(i, j, force on second, torque
-// on first, torque on second). The ghost names a ghost that stands for a particle of another
-// block (kNoGhost for the block's own); kGhosts false (a block's own pairs) compiles the pass
-// without them. The lanes keep the pair's indices, and the flush fills them with gathers
-// (gather_pair_inputs_batch).
+// on first, torque on second). Ghosts gi and gj stand for particles of another block (kNoGhost
+// for the block's own); kGhosts false (a block's own pairs) compiles the pass without them. The
+// lanes keep the pair's indices, and the flush fills them with gathers (gather_pair_inputs_batch).
 template <class Moisture, bool kGhosts, class Emit>
 class PairBatches {
  public:
@@ -108,8 +110,7 @@ class PairBatches {
         history_(history),
         emit_(emit) {}
 
-  // Lists pair k, whose first and second particles the ghosts gi and gj stand for (kNoGhost:
-  // the block's own), flushing a full batch.
+  // Lists pair k of particles i and j (ghosts gi and gj), flushing a full batch.
   void add(std::uint32_t k, std::uint32_t slot, std::uint32_t i, std::uint32_t j, std::uint32_t gi,
            std::uint32_t gj);
   void flush();
