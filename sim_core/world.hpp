@@ -129,6 +129,7 @@ class World {
   // Validates the scene (throws SceneError naming the field), derives the model and the initial
   // state, builds the neighbour list and evaluates the forces at t = 0.
   explicit World(const SceneDef& scene);
+  // Movable (a bench replaces its world by assignment), not copyable: it owns its threads.
   World(World&&) noexcept;
   World& operator=(World&&) noexcept;
   ~World();
