@@ -284,7 +284,7 @@ inline void PairBatches<Moisture, kGhosts, Emit>::evaluate_gap_lanes_and_emit() 
     g.force_z[l] = -g.moisture_force_N[l] * g.normal_z[l];
   }
   // Indexed by the lane's kind rather than chosen by a branch, which would mispredict:
-  // touching or not is unpredictable (a branch here cost 15 % of the moist step).
+  // touching or not is unpredictable (docs/decisions.md#branchless-lanes).
   const ContactBatch* const from_batch[2] = {&g, &batch_};
   std::size_t next[2] = {0, 0};
   for (std::size_t l = 0; l < contact_lanes_ + gap_lanes_; ++l) {

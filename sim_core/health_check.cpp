@@ -192,7 +192,7 @@ void World::check_health() {
   const Model& m = model_;
   const State& s = state_;
   // The scan, in the force pass's blocks on their threads (it runs every check interval, and on
-  // one thread the other waited for it: 0.4-0.5 % of a 2-thread step, perf), each block over
+  // one thread the other waited for it; docs/decisions.md#health-check-threads), each block over
   // its particles and the pairs whose first particle it owns.
   // Every list build splits the pairs (prepare_pair_pass), so the split matches the list.
   const PairPartition& p = internals_->partition;

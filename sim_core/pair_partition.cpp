@@ -26,8 +26,9 @@ namespace {
 
 // Steps a particle at its present speed may go before its share of the skin calls for another
 // filtering. In the report's drop the top of the falling column moves at about 3 m/s, 3 um a
-// step, and the default share (0.0025 r_min, 8 um for class5) would refilter every other step:
-// the filter then took 15 % of the phase (perf). 20, 50 and 150 ran that phase alike.
+// step, and the default share (0.0025 r_min, 8 um for class5) would refilter every other step,
+// a large share of the phase; a wide range of values runs it alike
+// (docs/decisions.md#filter-steps).
 constexpr double kFilterSteps = 50.0;
 
 // Each listed pair's Hertz-Mindlin coefficients, and where the moisture law has a per-pair
@@ -303,9 +304,7 @@ void pack_ghosts(const Model& m, const State& s, PairPartition& p, std::size_t b
 #ifdef WETBASE_X86_INTRINSICS
     // Non-temporal stores: the other block's core read these lines last step, so an ordinary
     // store first asks that core for each line (and pulls it back into this one) only to
-    // overwrite it. Streamed, the integration with the packing took 0.10-0.13 s instead of
-    // 0.14-0.17 s per 5,000 steps of the dense bed, and the step gained about 2 %
-    // (docs/performance.md, "The ghosts packed with non-temporal stores"). The record is
+    // overwrite it (docs/decisions.md#ghost-packing). The record is
     // written as the fill reads it, ten doubles (the layout is asserted in force_pass.cpp),
     // in 16-byte pairs (PairPartition::Ghost is 16-byte aligned).
     double* to = reinterpret_cast<double*>(&p.ghost[g]);

@@ -37,12 +37,10 @@ class SimulationError : public std::runtime_error {
 // mjModel): per-particle constants, mixed material pairs, geometry, force laws, the step.
 // Largest explicit time step accepted, as a multiple of the automatic estimate.
 inline constexpr int kMaxStepOverAutomatic = 5;
-// Active skin as a fraction of the smallest radius. On the settled dense bed 0.005 leaves 4.86
-// of the 7.60 listed pairs per particle to evaluate (4.47 in contact; 5.50 at 0.05). The
-// refilters it costs in motion are cheaper than the lanes it saves: against 0.05, 1.078 on the
-// dense bed and 1.073 on the plate's loading (one thread), 1.13 on two threads, 1.017 on the
-// liquid-bridge bed; 0.002 gains at most 1 % more (docs/performance.md). Results do not depend
-// on it.
+// Active skin as a fraction of the smallest radius: the force pass visits only the listed pairs
+// within it, so a settled bed evaluates little more than its contacts. The refilters it costs
+// in motion are cheaper than the lanes it saves (docs/decisions.md#active-skin). Results do not
+// depend on it.
 inline constexpr double kActiveSkinFractionOfMinRadius = 0.005;
 
 struct Model {

@@ -121,10 +121,9 @@ struct PairPartition {
 
 // Kernel scratch, one per block: its batch, and the moist pass's gap lanes. Each block's sits
 // in pages of its own, a guard page past the last. Side by side, the lower block's thread,
-// going through the end of its batch, slowed the next block's pair passes by a third on two
-// threads (their lane listing by half), although no line was shared; most likely the
-// hardware prefetchers ran ahead into the next lines, which the other thread writes at every
-// lane (docs/performance.md, "The blocks' batches a page apart").
+// going through the end of its batch, slowed the next block's pair passes on two threads,
+// although no line was shared; most likely the hardware prefetchers ran ahead into the next
+// lines, which the other thread writes at every lane (docs/decisions.md#block-scratch).
 struct alignas(4096) BlockScratch {
   ContactBatch batch;
   ContactBatch gap_batch;
