@@ -297,7 +297,7 @@ int study_command(const std::vector<std::string>& raw) {
   const json doc = {{"study", "accuracy"},
                     {"format", 1},
                     {"test", test},
-                    {"preset", base.preset},
+                    {"preset", sim::preset_name(base.preset)},
                     {"ladder", ladder_name},
                     {"seeds_per_setting", seeds_per_setting},
                     {"reused_runs", reused_runs},
@@ -331,8 +331,8 @@ int study_command(const std::vector<std::string>& raw) {
   if (json_out) {
     std::printf("%s\n", doc.dump().c_str());
   } else {
-    std::printf("accuracy study, %s (%s), reference %s\n", test.c_str(), base.preset.c_str(),
-                settings.front().name.c_str());
+    std::printf("accuracy study, %s (%s), reference %s\n", test.c_str(),
+                sim::preset_name(base.preset), settings.front().name.c_str());
     for (const json& r : rows) {
       const json& e = r["errors"][value_name];
       std::printf(

@@ -5,17 +5,16 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <map>
+#include <memory>
 #include <numbers>
-#include <sstream>
 
 #include "service/commands.hpp"
 #include "service/scene_json.hpp"
 #include "service/summary.hpp"
 #include "sim_core/virtual_tests/named_scenes.hpp"
 #include "sim_core/virtual_tests/procedures.hpp"
+#include "sim_core/virtual_tests/run_directory.hpp"
 
 namespace wetbase::service {
 
@@ -38,7 +37,7 @@ json phases_json(const std::vector<sim::PhaseRecord>& phases) {
   json out = json::array();
   for (const sim::PhaseRecord& p : phases) {
     out.push_back({{"name", p.name},
-                   {"ended", p.ended},
+                   {"ended", sim::ended_text(p.ended, p.series)},
                    {"start_s", p.start_s},
                    {"simulated_s", p.simulated_s},
                    {"wall_s", p.wall_s}});
@@ -49,8 +48,9 @@ json phases_json(const std::vector<sim::PhaseRecord>& phases) {
 // The moisture inputs as given and the model parameters derived from them (issue [moisture]:
 // gamma, V_br, S_cr, N_b for Model I; the suction and F_max for the suction laws; mu).
 json moisture_echo(const sim::TestResult& r, const sim::ProcedureDef& def) {
-  json inputs = def.moisture_inputs.empty() ? json{{"law", def.moisture_model}}
-                                            : json::parse(def.moisture_inputs);
+  const char* model = sim::moisture_model_name(def.moisture_model);
+  json inputs =
+      def.moisture_inputs.empty() ? json{{"law", model}} : json::parse(def.moisture_inputs);
   json derived = json::object();
   if (!def.moisture_inputs.empty())
     derived = parse_moisture_input(inputs, def.kind).derived;
@@ -75,7 +75,7 @@ json moisture_echo(const sim::TestResult& r, const sim::ProcedureDef& def) {
     derived["bridges"] = r.bridges->bridges;
     derived["distribution_iterations"] = r.bridges->iterations;
   }
-  return {{"model", def.moisture_model}, {"inputs", inputs}, {"derived", derived}};
+  return {{"model", model}, {"inputs", inputs}, {"derived", derived}};
 }
 
 json preset_figures_json(const sim::PresetFigures& f) {
@@ -95,7 +95,9 @@ json preset_figures_json(const sim::PresetFigures& f) {
 
 // One line a reader of a plain result sees under it: how far one run of the preset can be
 // trusted (docs/accuracy.md).
-std::string preset_figures_line(const sim::PresetFigures& f, const std::string& preset) {
+std::string preset_figures_line(const sim::PresetFigures& f, sim::TestKind kind,
+                                sim::Preset preset_id) {
+  const std::string preset = sim::preset_name(preset_id);
   char line[400];
   if (std::isnan(f.seed_sd_percent)) {
     if (f.seeds > 0)
@@ -108,7 +110,7 @@ std::string preset_figures_line(const sim::PresetFigures& f, const std::string& 
     return line;
   }
   std::string text =
-      "  preset " + preset + ": one run's " + (f.quantity == "deflection_um" ? "Delta" : "DPI");
+      "  preset " + preset + ": one run's " + (kind == sim::TestKind::kLwd ? "Delta" : "DPI");
   std::snprintf(line, sizeof line, " varies by %.1f %% between seeds (sd over %d seeds); ",
                 f.seed_sd_percent, f.seeds);
   text += line;
@@ -136,8 +138,8 @@ std::optional<sim::PresetFigures> applicable_preset_figures(const sim::Procedure
 json test_result_json(const sim::TestResult& r, const sim::ProcedureDef& def,
                       const std::optional<sim::PresetFigures>& figures) {
   json out;
-  out["test"] = r.kind == sim::TestKind::kLwd ? "lwd" : "dcp";
-  out["preset"] = r.preset;
+  out["test"] = sim::test_name(r.kind);
+  out["preset"] = sim::preset_name(r.preset);
   if (r.kind == sim::TestKind::kLwd) {
     out["deflection_um"] = r.deflection_um;
     out["modulus_MPa"] = r.modulus_MPa;
@@ -162,7 +164,7 @@ json test_result_json(const sim::TestResult& r, const sim::ProcedureDef& def,
   out["solid_fraction"] = r.solid_fraction;
   out["fill_height_mm"] = r.fill_height_mm;
   out["compaction_solid_fractions"] = r.compaction_solid_fractions;
-  out["moisture_model"] = def.moisture_model;
+  out["moisture_model"] = sim::moisture_model_name(def.moisture_model);
   double suction_kPa = 0.0;
 #ifndef WETBASE_DRY_ONLY
   if (const auto* s = std::get_if<sim::SuctionMoisture>(&def.laws.moisture))
@@ -205,183 +207,6 @@ json test_result_json(const sim::TestResult& r, const sim::ProcedureDef& def,
   return out;
 }
 
-// Progress file (out/progress.json): everything a resumed run needs besides state-?.ckpt.
-json progress_json(const sim::ProcedureProgress& p) {
-  json rows = json::array();
-  for (const sim::HistoryRow& h : p.history) {
-    rows.push_back({h.time_s, h.mean_height_m, h.mean_speed_m_per_s,
-                    number_or_null(h.solid_fraction), number_or_null(h.compactor_z_m),
-                    h.compactor_velocity_m_per_s, number_or_null(h.instrument_z_m),
-                    h.instrument_velocity_m_per_s, h.load_N, h.phase,
-                    number_or_null(h.kinetic_energy_J)});
-  }
-  json frames = json::array();
-  for (const sim::VtkFrame& f : p.vtk_frames)
-    frames.push_back({f.time_s, f.file});
-  const sim::SettleMonitor::Memory& m = p.phase.monitor;
-  return {{"format", 1},
-          {"stage", p.stage},
-          {"counter", p.counter},
-          {"phase",
-           {{"active", p.phase.active},
-            {"name", p.phase.name},
-            {"start_s", p.phase.start_s},
-            {"wall_s", p.phase.wall_s},
-            {"reference_z_m", p.phase.reference_z_m},
-            {"lowest_z_m", p.phase.lowest_z_m},
-            {"lowest_in_loading_z_m", number_or_null(p.phase.lowest_in_loading_z_m)},
-            {"monitor",
-             {{"settled", m.settled},
-              {"started", m.started},
-              {"has_previous", m.has_previous},
-              {"window_start", m.window_start},
-              {"next_subsample", m.next_subsample},
-              {"count", m.count},
-              {"sums", {m.sum_height, m.sum_speed, m.sum_body_z}},
-              {"previous", {m.previous_height, m.previous_speed, m.previous_body_z}},
-              {"rates", {m.height_rate, m.speed_rate, m.body_rate}},
-              {"mean_speed", m.mean_speed}}}}},
-          {"phases", phases_json(p.phases)},
-          {"compaction_solid_fractions", p.compaction_solid_fractions},
-          {"compacted_fill_height_m", p.compacted_fill_height_m},
-          {"compacted_solid_fraction", p.compacted_solid_fraction},
-          {"peak_deflections_m", p.peak_deflections_m},
-          {"loading_peak_deflections_m", numbers_or_null(p.loading_peak_deflections_m)},
-          {"permanent_sets_m", p.permanent_sets_m},
-          {"initial_penetration_m", p.initial_penetration_m},
-          {"penetrations_m", p.penetrations_m},
-          {"lowest_tip_above_floor_m", p.lowest_tip_above_floor_m},
-          {"history", rows},
-          {"vtk_frames", frames},
-          {"specimen_from_cache", p.specimen_from_cache},
-          {"bridges",
-           {{"water_volume_m3", p.bridges.water_volume_m3},
-            {"bridge_volume_m3", p.bridges.bridge_volume_m3},
-            {"critical_half_separation_m", p.bridges.critical_half_separation_m},
-            {"bridges", p.bridges.bridges},
-            {"iterations", p.bridges.iterations}}},
-          {"specimen_checkpoint", p.specimen_checkpoint},
-          {"checkpoint_file", p.checkpoint_file},
-          {"wall_s", p.wall_s}};
-}
-
-double num(const json& v) {
-  return v.is_null() ? NAN : v.get<double>();
-}
-
-sim::ProcedureProgress progress_from_json(const json& j) {
-  if (j.value("format", 0) != 1)
-    throw std::runtime_error("progress.json: unknown format");
-  sim::ProcedureProgress p;
-  p.stage = j.at("stage").get<int>();
-  p.counter = j.at("counter").get<int>();
-  const json& ph = j.at("phase");
-  p.phase.active = ph.at("active").get<bool>();
-  p.phase.name = ph.at("name").get<std::string>();
-  p.phase.start_s = ph.at("start_s").get<double>();
-  p.phase.wall_s = ph.at("wall_s").get<double>();
-  p.phase.reference_z_m = ph.at("reference_z_m").get<double>();
-  p.phase.lowest_z_m = ph.at("lowest_z_m").get<double>();
-  // Runs saved before the loading window existed: NaN, so their cycle reads as not measured.
-  // NaN (saved as null) when the phase was itself resumed from such a run.
-  p.phase.lowest_in_loading_z_m =
-      ph.contains("lowest_in_loading_z_m") ? num(ph.at("lowest_in_loading_z_m")) : NAN;
-  const json& m = ph.at("monitor");
-  sim::SettleMonitor::Memory& mm = p.phase.monitor;
-  mm.settled = m.at("settled").get<bool>();
-  mm.started = m.at("started").get<bool>();
-  mm.has_previous = m.at("has_previous").get<bool>();
-  mm.window_start = m.at("window_start").get<double>();
-  mm.next_subsample = m.at("next_subsample").get<double>();
-  mm.count = m.at("count").get<int>();
-  mm.sum_height = m.at("sums").at(0).get<double>();
-  mm.sum_speed = m.at("sums").at(1).get<double>();
-  mm.sum_body_z = m.at("sums").at(2).get<double>();
-  mm.previous_height = m.at("previous").at(0).get<double>();
-  mm.previous_speed = m.at("previous").at(1).get<double>();
-  mm.previous_body_z = m.at("previous").at(2).get<double>();
-  mm.height_rate = m.at("rates").at(0).get<double>();
-  mm.speed_rate = m.at("rates").at(1).get<double>();
-  mm.body_rate = m.at("rates").at(2).get<double>();
-  mm.mean_speed = m.at("mean_speed").get<double>();
-  for (const json& r : j.at("phases")) {
-    p.phases.push_back({r.at("name").get<std::string>(), r.at("ended").get<std::string>(),
-                        r.at("start_s").get<double>(), r.at("simulated_s").get<double>(),
-                        r.at("wall_s").get<double>()});
-  }
-  p.compaction_solid_fractions = j.at("compaction_solid_fractions").get<std::vector<double>>();
-  p.compacted_fill_height_m = j.at("compacted_fill_height_m").get<double>();
-  p.compacted_solid_fraction = j.at("compacted_solid_fraction").get<double>();
-  p.peak_deflections_m = j.at("peak_deflections_m").get<std::vector<double>>();
-  p.permanent_sets_m = j.at("permanent_sets_m").get<std::vector<double>>();
-  if (j.contains("loading_peak_deflections_m")) {
-    for (const json& d : j.at("loading_peak_deflections_m"))
-      p.loading_peak_deflections_m.push_back(num(d));
-  }
-  p.loading_peak_deflections_m.resize(p.peak_deflections_m.size(), NAN);  // older runs
-  p.initial_penetration_m = j.at("initial_penetration_m").get<double>();
-  p.penetrations_m = j.at("penetrations_m").get<std::vector<double>>();
-  if (j.contains("bridges")) {
-    const json& b = j.at("bridges");
-    p.bridges.water_volume_m3 = b.at("water_volume_m3").get<double>();
-    p.bridges.bridge_volume_m3 = b.at("bridge_volume_m3").get<double>();
-    p.bridges.critical_half_separation_m = b.at("critical_half_separation_m").get<double>();
-    p.bridges.bridges = b.at("bridges").get<std::size_t>();
-    p.bridges.iterations = b.at("iterations").get<int>();
-  }
-  p.lowest_tip_above_floor_m = j.at("lowest_tip_above_floor_m").get<double>();
-  for (const json& r : j.at("history")) {
-    p.history.push_back({r.at(0).get<double>(), r.at(1).get<double>(), r.at(2).get<double>(),
-                         num(r.at(3)), num(r.at(4)), r.at(5).get<double>(), num(r.at(6)),
-                         r.at(7).get<double>(), r.at(8).get<double>(), r.at(9).get<std::string>(),
-                         r.size() > 10 ? num(r.at(10)) : NAN});  // older runs: no energy
-  }
-  for (const json& f : j.at("vtk_frames"))
-    p.vtk_frames.push_back({f.at(0).get<double>(), f.at(1).get<std::string>()});
-  p.specimen_from_cache = j.at("specimen_from_cache").get<bool>();
-  p.specimen_checkpoint = j.at("specimen_checkpoint").get<std::string>();
-  p.checkpoint_file = j.at("checkpoint_file").get<std::string>();
-  p.wall_s = j.at("wall_s").get<double>();
-  return p;
-}
-
-void write_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out)
-      throw std::runtime_error("cannot write " + tmp);
-  }
-  std::filesystem::rename(tmp, path);
-}
-
-std::string history_csv(const std::vector<sim::HistoryRow>& rows) {
-  std::ostringstream out;
-  out.precision(9);
-  out << "time_s,phase,mean_height_m,mean_speed_m_per_s,solid_fraction,compactor_z_m,"
-         "compactor_velocity_m_per_s,instrument_z_m,instrument_velocity_m_per_s,load_N,"
-         "kinetic_energy_J\n";
-  const auto cell = [&](double v) {
-    if (std::isfinite(v))
-      out << v;
-  };
-  for (const sim::HistoryRow& h : rows) {
-    out << h.time_s << ',' << h.phase << ',' << h.mean_height_m << ',' << h.mean_speed_m_per_s
-        << ',';
-    cell(h.solid_fraction);
-    out << ',';
-    cell(h.compactor_z_m);
-    out << ',' << h.compactor_velocity_m_per_s << ',';
-    cell(h.instrument_z_m);
-    out << ',' << h.instrument_velocity_m_per_s << ',' << h.load_N << ',';
-    cell(h.kinetic_energy_J);
-    out << '\n';
-  }
-  return out.str();
-}
-
 // Command-line options of the moisture models and the fields of the scene format's "moisture"
 // object they set (docs/moisture.md).
 constexpr std::pair<const char*, const char*> kMoistureOptions[] = {
@@ -417,164 +242,185 @@ std::string usage(const char* name) {
          "         [--cache-dir DIR] [--stop-at-step N] [--hold-until SECONDS] [--json]\n";
 }
 
-int test_command(sim::TestKind kind, const std::vector<std::string>& raw) {
-  const char* name = kind == sim::TestKind::kLwd ? "lwd" : "dcp";
-  Args args(raw);
+// The command's options as given (text; parsed where they are used).
+struct TestOptions {
   bool json_out = false;
-  std::string preset = "quick", scene_file, model, friction_text, seed_text, threads_text, out_dir,
-              vtk_text, resume_dir, cache_dir = sim::default_cache_dir(), stop_text, hold_text;
-  std::map<std::string, std::string> moisture_text;  // by field of the moisture object
+  std::string preset = "quick", scene_file, model, friction, seed, threads, out_dir, vtk,
+              resume_dir, cache_dir = sim::default_cache_dir(), stop, hold;
+  std::map<std::string, std::string> moisture;  // by field of the moisture object
   bool include_suspect = false;
-  sim::ProcedureDef def;
-  std::uint64_t vtk_every = 0;
-  const auto fail_input = [&](const std::string& field, const std::string& message) {
-    if (json_out) {
-      std::printf("%s\n", json{{"error", {{"field", field}, {"message", message}}}}.dump().c_str());
-    }
-    std::fprintf(stderr, "wetbase %s: %s: %s\n%s", name, field.c_str(), message.c_str(),
-                 usage(name).c_str());
-    return 2;
-  };
-  try {
-    json_out = args.flag("--json");
-    args.value("--preset", preset);
-    args.value("--scene", scene_file);
-    args.value("--moisture-model", model);
-    for (const auto& [option, key] : kMoistureOptions)
-      args.value(option, moisture_text[key]);
-    include_suspect = args.flag("--include-suspect-rows");
-    args.value("--friction", friction_text);
-    args.value("--seed", seed_text);
-    args.value("--threads", threads_text);
-    args.value("--out", out_dir);
-    args.value("--vtk", vtk_text);
-    args.value("--resume", resume_dir);
-    args.value("--cache-dir", cache_dir);
-    args.value("--stop-at-step", stop_text);
-    args.value("--hold-until", hold_text);
-    if (!args.positional().empty())
-      throw std::invalid_argument("unexpected argument");
-  } catch (const std::invalid_argument& e) {
-    return fail_input("(arguments)", e.what());
-  }
+};
 
-  sim::ProcedureProgress resumed;
-  const bool resuming = !resume_dir.empty();
+// A bad option or input: reported with the field it concerns and the usage (exit code 2).
+struct OptionError {
+  std::string field, message;
+};
+
+OptionError from_input_error(const InputError& e) {
+  return {e.field(), e.what() + e.field().size() + 2};
+}
+
+// Throws std::invalid_argument for a missing value or an unknown option.
+void read_options(Args& args, TestOptions& o) {
+  o.json_out = args.flag("--json");
+  args.value("--preset", o.preset);
+  args.value("--scene", o.scene_file);
+  args.value("--moisture-model", o.model);
+  for (const auto& [option, key] : kMoistureOptions)
+    args.value(option, o.moisture[key]);
+  o.include_suspect = args.flag("--include-suspect-rows");
+  args.value("--friction", o.friction);
+  args.value("--seed", o.seed);
+  args.value("--threads", o.threads);
+  args.value("--out", o.out_dir);
+  args.value("--vtk", o.vtk);
+  args.value("--resume", o.resume_dir);
+  args.value("--cache-dir", o.cache_dir);
+  args.value("--stop-at-step", o.stop);
+  args.value("--hold-until", o.hold);
+  if (!args.positional().empty())
+    throw std::invalid_argument("unexpected argument");
+}
+
+// --resume DIR: the saved definition is the run's; options that would change it are refused.
+// Output settings carry over unless given again.
+sim::ProcedureDef resumed_definition(sim::TestKind kind, TestOptions& o, sim::SavedRun& saved) {
+  bool moisture_option = o.include_suspect;
+  for (const auto& [option, key] : kMoistureOptions)
+    moisture_option = moisture_option || !o.moisture[key].empty();
+  if (!o.scene_file.empty() || !o.model.empty() || moisture_option || !o.friction.empty() ||
+      !o.seed.empty()) {
+    throw OptionError{"--resume",
+                      "continues the saved definition; drop the options "
+                      "that change it (--scene, --moisture-model, ...)"};
+  }
+  o.out_dir = o.resume_dir;
+  sim::ProcedureDef def = parse_procedure_spec_text(
+      read_input_file(o.resume_dir + "/" + sim::kProcedureFile), kind, o.preset);
+  saved = sim::parse_saved_run(read_input_file(o.resume_dir + "/" + sim::kProgressFile), kind);
+  if (o.vtk.empty() && saved.vtk_every_steps > 0)
+    o.vtk = std::to_string(saved.vtk_every_steps);
+  return def;
+}
+
+// The moisture options as the scene format's "moisture" object, parsed by the same code (the
+// exponential law's options are in mm, the format's fields in m).
+json moisture_document(const TestOptions& o) {
+  json doc = {{"law", o.model}};
+  for (const auto& [option, key] : kMoistureOptions) {
+    const std::string& text = o.moisture.at(key);
+    if (text.empty())
+      continue;
+    if (o.model.empty())
+      throw OptionError{option, "needs --moisture-model"};
+    doc[key] = parse_number(option, text, -1e300, 1e300);
+  }
+  if (o.include_suspect) {
+    if (o.model.empty())
+      throw OptionError{"--include-suspect-rows", "needs --moisture-model composition"};
+    doc["include_suspect_rows"] = true;
+  }
+  for (const char* key : {"bulk_radius_m", "critical_half_separation_m"}) {
+    if (doc.contains(key))
+      doc[key] = 1e-3 * doc[key].get<double>();
+  }
+  return doc;
+}
+
+// --moisture-model and its options replace the definition's moisture; errors name the option.
+void apply_moisture_options(sim::TestKind kind, const TestOptions& o, sim::ProcedureDef& def) {
+  const json doc = moisture_document(o);
+  if (o.model.empty())
+    return;
+  MoistureInput in;
   try {
-    if (resuming) {
-      // The saved definition is the run's; options that would change it are refused.
-      bool moisture_option = include_suspect;
-      for (const auto& [option, key] : kMoistureOptions)
-        moisture_option = moisture_option || !moisture_text[key].empty();
-      if (!scene_file.empty() || !model.empty() || moisture_option || !friction_text.empty() ||
-          !seed_text.empty()) {
-        return fail_input("--resume",
-                          "continues the saved definition; drop the options "
-                          "that change it (--scene, --moisture-model, ...)");
-      }
-      out_dir = resume_dir;
-      def =
-          parse_procedure_spec_text(read_input_file(resume_dir + "/procedure.json"), kind, preset);
-      const json saved = json::parse(read_input_file(resume_dir + "/progress.json"));
-      resumed = progress_from_json(saved);
-      // Output settings carry over unless given again.
-      if (vtk_text.empty() && saved.value("vtk_every_steps", 0) > 0)
-        vtk_text = std::to_string(saved.value("vtk_every_steps", 0));
-    } else if (!scene_file.empty()) {
-      def = parse_procedure_spec_text(read_input_file(scene_file), kind, preset);
-    } else {
-      def = sim::procedure_preset(kind, preset);
-    }
-    // Moisture options become the scene format's "moisture" object, parsed by the same code;
-    // its errors name the option.
-    json moisture_doc = {{"law", model}};
-    for (const auto& [option, key] : kMoistureOptions) {
-      if (moisture_text[key].empty())
-        continue;
-      if (model.empty())
-        return fail_input(option, "needs --moisture-model");
-      moisture_doc[key] = parse_number(option, moisture_text[key], -1e300, 1e300);
-    }
-    if (include_suspect) {
-      if (model.empty())
-        return fail_input("--include-suspect-rows", "needs --moisture-model composition");
-      moisture_doc["include_suspect_rows"] = true;
-    }
-    if (!model.empty()) {
-      // The exponential law's options are in mm; the format's fields in m.
-      for (const char* key : {"bulk_radius_m", "critical_half_separation_m"}) {
-        if (moisture_doc.contains(key))
-          moisture_doc[key] = 1e-3 * moisture_doc[key].get<double>();
-      }
-      MoistureInput in;
-      try {
-        in = parse_moisture_input(moisture_doc, kind);
-      } catch (const InputError& e) {
-        std::string field = e.field();
-        for (const auto& [option, key] : kMoistureOptions) {
-          if (field == std::string("moisture.") + key)
-            field = option;
-        }
-        if (field == "moisture.law")
-          field = "--moisture-model";
-        return fail_input(field, e.what() + e.field().size() + 2);
-      }
-      def.laws.moisture = in.law;
-      def.liquid_bridge = in.bridge;
-      def.moisture_model = in.model;
-      def.moisture_inputs = moisture_doc.dump();
-      if (in.friction) {
-        if (!friction_text.empty())
-          return fail_input("--friction", "conflicts with --grading-number (which sets it)");
-        def.laws.particle_friction = *in.friction;
-      }
-    }
-    if (!friction_text.empty() &&
-        def.moisture_inputs.find("\"grading_number\"") != std::string::npos)
-      return fail_input("--friction", "conflicts with the scene's moisture.grading_number");
-    if (!friction_text.empty())
-      def.laws.particle_friction = parse_number("--friction", friction_text, 0.0, 2.0);
-    if (!seed_text.empty())
-      def.specimen.seed =
-          static_cast<std::uint64_t>(parse_count("--seed", seed_text, 0, 9007199254740991LL));
-    if (!threads_text.empty())
-      def.laws.threads = static_cast<int>(parse_count("--threads", threads_text, 1, 256));
-    else if (!resuming && scene_file.empty())
-      // One thread by default: the presets have a few hundred particles, where the second
-      // thread's barriers cost more than it computes (quick LWD, seed 1: 34 s on 1 thread,
-      // 57 s on 2, same state hash; docs/virtual-tests.md). Sweeps run points side by side.
-      def.laws.threads = 1;
-    // The hold only extends the run's end, so a resumed (even a finished) run may be given one.
-    if (!hold_text.empty())
-      def.hold_until_s = parse_number("--hold-until", hold_text, 0.0, 100.0);
-    if (!vtk_text.empty()) {
-      vtk_every = static_cast<std::uint64_t>(parse_count("--vtk", vtk_text, 1, 1000000000));
-      if (out_dir.empty())
-        return fail_input("--vtk", "needs --out DIR");
-    }
-    sim::validate_procedure(def);
+    in = parse_moisture_input(doc, kind);
   } catch (const InputError& e) {
-    return fail_input(e.field(), e.what() + e.field().size() + 2);
+    OptionError error = from_input_error(e);
+    for (const auto& [option, key] : kMoistureOptions) {
+      if (e.field() == std::string("moisture.") + key)
+        error.field = option;
+    }
+    if (e.field() == "moisture.law")
+      error.field = "--moisture-model";
+    throw error;
+  }
+  def.laws.moisture = in.law;
+  def.liquid_bridge = in.bridge;
+  def.moisture_model = in.model;
+  def.moisture_inputs = doc.dump();
+  def.friction_from_moisture = in.friction.has_value();
+  if (in.friction) {
+    if (!o.friction.empty())
+      throw OptionError{"--friction", "conflicts with --grading-number (which sets it)"};
+    def.laws.particle_friction = *in.friction;
+  }
+}
+
+// Friction, seed, threads and hold.
+void apply_run_options(const TestOptions& o, bool resuming, sim::ProcedureDef& def) {
+  if (!o.friction.empty() && def.friction_from_moisture)
+    throw OptionError{"--friction", "conflicts with the scene's moisture.grading_number"};
+  if (!o.friction.empty())
+    def.laws.particle_friction = parse_number("--friction", o.friction, 0.0, 2.0);
+  if (!o.seed.empty())
+    def.specimen.seed =
+        static_cast<std::uint64_t>(parse_count("--seed", o.seed, 0, 9007199254740991LL));
+  if (!o.threads.empty())
+    def.laws.threads = static_cast<int>(parse_count("--threads", o.threads, 1, 256));
+  else if (!resuming && o.scene_file.empty())
+    // One thread by default: the presets have a few hundred particles, where the second
+    // thread's barriers cost more than it computes (quick LWD, seed 1: 34 s on 1 thread,
+    // 57 s on 2, same state hash; docs/virtual-tests.md). Sweeps run points side by side.
+    def.laws.threads = 1;
+  // The hold only extends the run's end, so a resumed (even a finished) run may be given one.
+  if (!o.hold.empty())
+    def.hold_until_s = parse_number("--hold-until", o.hold, 0.0, 100.0);
+}
+
+// Options -> the definition to run (and, with --resume, the progress to continue).
+sim::ProcedureDef definition_from_options(sim::TestKind kind, TestOptions& o, sim::SavedRun& saved,
+                                          std::uint64_t& vtk_every) {
+  const bool resuming = !o.resume_dir.empty();
+  sim::ProcedureDef def =
+      resuming ? resumed_definition(kind, o, saved)
+      : !o.scene_file.empty()
+          ? parse_procedure_spec_text(read_input_file(o.scene_file), kind, o.preset)
+          : sim::procedure_preset(kind, o.preset);
+  apply_moisture_options(kind, o, def);
+  apply_run_options(o, resuming, def);
+  if (!o.vtk.empty()) {
+    vtk_every = static_cast<std::uint64_t>(parse_count("--vtk", o.vtk, 1, 1000000000));
+    if (o.out_dir.empty())
+      throw OptionError{"--vtk", "needs --out DIR"};
+  }
+  sim::validate_procedure(def);
+  return def;
+}
+
+// The same, with every failure as an OptionError.
+sim::ProcedureDef checked_definition(sim::TestKind kind, TestOptions& o, sim::SavedRun& saved,
+                                     std::uint64_t& vtk_every) {
+  try {
+    return definition_from_options(kind, o, saved, vtk_every);
+  } catch (const OptionError&) {
+    throw;
+  } catch (const InputError& e) {
+    throw from_input_error(e);
   } catch (const std::invalid_argument& e) {
     const std::string what = e.what();
-    return fail_input(what.substr(0, what.find(' ')), what);
+    throw OptionError{what.substr(0, what.find(' ')), what};
   } catch (const std::exception& e) {
-    return fail_input("--resume", e.what());
+    throw OptionError{"--resume", e.what()};
   }
+}
 
+// Progress lines on stderr (overwritten on a terminal, every 10 s otherwise) and phase ends.
+void attach_terminal(sim::RunControl& control) {
   const bool tty = isatty(STDERR_FILENO) != 0;
-  sim::RunControl control;
-  control.cache_dir = cache_dir;
-  control.stop_requested = &g_stop;
-  try {
-    if (!stop_text.empty())
-      control.stop_at_step =
-          static_cast<std::uint64_t>(parse_count("--stop-at-step", stop_text, 1, 1LL << 53));
-  } catch (const std::invalid_argument& e) {
-    return fail_input("--stop-at-step", e.what());
-  }
-  auto last_plain = std::chrono::steady_clock::now();
-  control.on_progress = [&](const sim::ProgressInfo& p) {
+  auto last_plain =
+      std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
+  control.on_progress = [tty, last_plain](const sim::ProgressInfo& p) {
     const double remaining_sim = std::max(0.0, p.phase_cap_s - p.phase_elapsed_s);
     char line[200];
     std::snprintf(line, sizeof line,
@@ -583,96 +429,136 @@ int test_command(sim::TestKind kind, const std::vector<std::string>& raw) {
                   p.steps_per_s > 0 ? remaining_sim / p.time_step_s / p.steps_per_s : 0.0);
     if (tty) {
       std::fprintf(stderr, "\r%s\033[K", line);
-    } else if (std::chrono::steady_clock::now() - last_plain > std::chrono::seconds(10)) {
+    } else if (std::chrono::steady_clock::now() - *last_plain > std::chrono::seconds(10)) {
       std::fprintf(stderr, "%s\n", line);
-      last_plain = std::chrono::steady_clock::now();
+      *last_plain = std::chrono::steady_clock::now();
     }
   };
-  control.on_log = [&](const std::string& line) {
+  control.on_log = [tty](const std::string& line) {
     std::fprintf(stderr, tty ? "\r%s\033[K\n" : "%s\n", line.c_str());
   };
-  if (!out_dir.empty()) {
-    try {
-      std::filesystem::create_directories(out_dir);
-      if (!resuming || !hold_text.empty())
-        write_atomically(out_dir + "/procedure.json", procedure_to_json(def).dump(2) + "\n");
-    } catch (const std::exception& e) {
-      return fail_input("--out", e.what());
-    }
-    control.checkpoint_dir = out_dir;
+}
+
+sim::RunControl run_control(const TestOptions& o, const sim::ProcedureDef& def,
+                            std::uint64_t vtk_every) {
+  sim::RunControl control;
+  control.cache_dir = o.cache_dir;
+  control.stop_requested = &g_stop;
+  try {
+    if (!o.stop.empty())
+      control.stop_at_step =
+          static_cast<std::uint64_t>(parse_count("--stop-at-step", o.stop, 1, 1LL << 53));
+  } catch (const std::invalid_argument& e) {
+    throw OptionError{"--stop-at-step", e.what()};
+  }
+  attach_terminal(control);
+  if (o.out_dir.empty())
+    return control;
+  try {
     // Runs of hours would otherwise lose a whole phase (the report's drop: 40 min) when killed
     // without warning; a checkpoint of the report bed takes well under a second.
-    control.checkpoint_every_wall_s = kCheckpointEveryWallS;
-    if (vtk_every > 0) {
-      control.vtk_dir = out_dir + "/vtk";
-      control.vtk_every_steps = vtk_every;
-    }
-    control.save_progress = [&](const sim::ProcedureProgress& p) {
-      write_atomically(out_dir + "/history.csv", history_csv(p.history));
-      json doc = progress_json(p);
-      doc["vtk_every_steps"] = vtk_every;
-      write_atomically(out_dir + "/progress.json", doc.dump() + "\n");
-    };
+    sim::attach_run_directory(control, o.out_dir, def.kind, vtk_every, kCheckpointEveryWallS);
+    if (o.resume_dir.empty() || !o.hold.empty())
+      sim::write_atomically(o.out_dir + "/" + sim::kProcedureFile,
+                            procedure_to_json(def).dump(2) + "\n");
+  } catch (const std::exception& e) {
+    throw OptionError{"--out", e.what()};
   }
-  std::signal(SIGINT, on_interrupt);
-  std::fprintf(stderr, "wetbase %s: preset %s, %u particles (%s) in a %.0f mm cylinder, %s%s\n",
-               name, def.preset.c_str(), def.specimen.particle_count,
-               def.specimen.mixture_name.c_str(), 2e3 * def.specimen.cylinder_radius_m,
-               def.moisture_model.c_str(), resuming ? ", resuming" : "");
+  return control;
+}
+
+void print_plain_result(const sim::TestResult& result, const sim::ProcedureDef& def,
+                        const std::optional<sim::PresetFigures>& figures) {
+  const char* preset = sim::preset_name(def.preset);
+  if (def.kind == sim::TestKind::kLwd) {
+    std::printf("LWD (%s): deflection %.1f um, E_LWD %.1f MPa%s\n", preset, result.deflection_um,
+                result.modulus_MPa,
+                result.converged ? "" : " (peak deflection not converged by the cap)");
+    std::printf("  peak deflections (um):");
+    for (double d : result.peak_deflections_um)
+      std::printf(" %.1f", d);
+  } else {
+    std::printf("DCP (%s): DPI %.2f mm/blow%s\n", preset, result.dpi_mm_per_blow,
+                result.boundary_affected ? " (boundary affected: tip near the floor)" : "");
+    std::printf("  initial penetration %.2f mm; per blow (mm):", result.initial_penetration_mm);
+    for (double d : result.penetrations_mm)
+      std::printf(" %.2f", d);
+  }
+  std::printf("\n  after compaction: fill height %.1f mm, solid fraction %.3f\n",
+              result.fill_height_mm, result.solid_fraction);
+  if (figures)
+    std::printf("%s", preset_figures_line(*figures, def.kind, def.preset).c_str());
+  std::printf("  %zu particles, dt %.3g s, %.3f s simulated in %.1f s wall, state hash %s\n",
+              result.particles, result.dt_s, result.simulated_s, result.wall_s,
+              hex64(result.state_hash).c_str());
+}
+
+// Runs the test and prints (and with --out writes) the result; the exit code.
+int run_and_report(const char* name, const TestOptions& o, const sim::ProcedureDef& def,
+                   const sim::RunControl& control, const sim::ProcedureProgress* resumed) {
   try {
-    const sim::TestResult result = sim::run_procedure(def, control, resuming ? &resumed : nullptr);
+    const sim::TestResult result = sim::run_procedure(def, control, resumed);
     std::signal(SIGINT, SIG_DFL);
     const std::optional<sim::PresetFigures> figures = applicable_preset_figures(def);
     const json out = test_result_json(result, def, figures);
-    if (!out_dir.empty())
-      write_atomically(out_dir + "/result.json", out.dump(2) + "\n");
-    if (json_out) {
+    if (!o.out_dir.empty())
+      sim::write_atomically(o.out_dir + "/" + sim::kResultFile, out.dump(2) + "\n");
+    if (o.json_out)
       std::printf("%s\n", out.dump().c_str());
-    } else if (kind == sim::TestKind::kLwd) {
-      std::printf("LWD (%s): deflection %.1f um, E_LWD %.1f MPa%s\n", def.preset.c_str(),
-                  result.deflection_um, result.modulus_MPa,
-                  result.converged ? "" : " (peak deflection not converged by the cap)");
-      std::printf("  peak deflections (um):");
-      for (double d : result.peak_deflections_um)
-        std::printf(" %.1f", d);
-      std::printf("\n  after compaction: fill height %.1f mm, solid fraction %.3f\n",
-                  result.fill_height_mm, result.solid_fraction);
-    } else {
-      std::printf("DCP (%s): DPI %.2f mm/blow%s\n", def.preset.c_str(), result.dpi_mm_per_blow,
-                  result.boundary_affected ? " (boundary affected: tip near the floor)" : "");
-      std::printf("  initial penetration %.2f mm; per blow (mm):", result.initial_penetration_mm);
-      for (double d : result.penetrations_mm)
-        std::printf(" %.2f", d);
-      std::printf("\n  after compaction: fill height %.1f mm, solid fraction %.3f\n",
-                  result.fill_height_mm, result.solid_fraction);
-    }
-    if (!json_out) {
-      if (figures)
-        std::printf("%s", preset_figures_line(*figures, def.preset).c_str());
-      std::printf("  %zu particles, dt %.3g s, %.3f s simulated in %.1f s wall, state hash %s\n",
-                  result.particles, result.dt_s, result.simulated_s, result.wall_s,
-                  hex64(result.state_hash).c_str());
-    }
+    else
+      print_plain_result(result, def, figures);
     return 0;
   } catch (const sim::Interrupted& e) {
     std::fprintf(
         stderr, "\nwetbase %s: %s%s\n", name, e.what(),
-        out_dir.empty()
+        o.out_dir.empty()
             ? " (no --out DIR: nothing was saved)"
-            : ("; continue with: wetbase " + std::string(name) + " --resume " + out_dir).c_str());
+            : ("; continue with: wetbase " + std::string(name) + " --resume " + o.out_dir).c_str());
     return 130;
   } catch (const sim::SceneError& e) {
-    return fail_input(e.field(), e.what() + e.field().size() + 2);
+    throw OptionError{e.field(), e.what() + e.field().size() + 2};
   } catch (const sim::SimulationError& e) {
-    if (json_out)
+    if (o.json_out)
       std::printf("%s\n", json{{"error", {{"message", e.what()}}}}.dump().c_str());
     std::fprintf(stderr, "wetbase %s: simulation stopped: %s\n", name, e.what());
     return 1;
   } catch (const std::exception& e) {
-    if (json_out)
+    if (o.json_out)
       std::printf("%s\n", json{{"error", {{"message", e.what()}}}}.dump().c_str());
     std::fprintf(stderr, "wetbase %s: %s\n", name, e.what());
     return 1;
+  }
+}
+
+int test_command(sim::TestKind kind, const std::vector<std::string>& raw) {
+  const char* name = sim::test_name(kind);
+  Args args(raw);
+  TestOptions o;
+  try {
+    try {
+      read_options(args, o);
+    } catch (const std::invalid_argument& e) {
+      throw OptionError{"(arguments)", e.what()};
+    }
+    sim::SavedRun saved;
+    std::uint64_t vtk_every = 0;
+    const sim::ProcedureDef def = checked_definition(kind, o, saved, vtk_every);
+    const sim::RunControl control = run_control(o, def, vtk_every);
+    std::signal(SIGINT, on_interrupt);
+    const bool resuming = !o.resume_dir.empty();
+    std::fprintf(stderr, "wetbase %s: preset %s, %u particles (%s) in a %.0f mm cylinder, %s%s\n",
+                 name, sim::preset_name(def.preset), def.specimen.particle_count,
+                 def.specimen.mixture_name.c_str(), 2e3 * def.specimen.cylinder_radius_m,
+                 sim::moisture_model_name(def.moisture_model), resuming ? ", resuming" : "");
+    return run_and_report(name, o, def, control, resuming ? &saved.progress : nullptr);
+  } catch (const OptionError& e) {
+    if (o.json_out) {
+      std::printf("%s\n",
+                  json{{"error", {{"field", e.field}, {"message", e.message}}}}.dump().c_str());
+    }
+    std::fprintf(stderr, "wetbase %s: %s: %s\n%s", name, e.field.c_str(), e.message.c_str(),
+                 usage(name).c_str());
+    return 2;
   }
 }
 

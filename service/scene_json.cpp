@@ -9,8 +9,8 @@
 #include <sstream>
 #include <type_traits>
 
-#include "sim_core/virtual_tests/generate.hpp"
 #include "calib/soil_water.hpp"
+#include "sim_core/virtual_tests/generate.hpp"
 #include "sim_core/world.hpp"
 
 namespace wetbase::service {
@@ -244,11 +244,13 @@ MoistureInput parse_moisture_input(const json& j,
   ObjectReader r(j, "moisture");
   const std::string law = r.text("law", "none");
   MoistureInput out;
-  out.model = law;
-  if (law == "none") {
+  const std::optional<sim::MoistureModel> model = sim::parse_moisture_model(law);
+  if (model)
+    out.model = *model;
+  if (model == sim::MoistureModel::kNone) {
     out.law = sim::NoMoisture{};
 #ifndef WETBASE_DRY_ONLY
-  } else if (law == "exponential") {
+  } else if (model == sim::MoistureModel::kExponential) {
     sim::ExponentialMoisture e;
     e.max_force_N = r.number("max_force_N", 0.0, 0.0, 1e6, "in [0, 1e6] N");
     // Absent or 0: the volume-averaged radius of the scene's particles (report Fig 106).
@@ -257,12 +259,13 @@ MoistureInput parse_moisture_input(const json& j,
     e.critical_half_separation_m =
         r.number("critical_half_separation_m", 0.0, 0.0, 1.0, "in [0, 1] m");
     out.law = e;
-  } else if (law == "suction" || law == "hybrid") {
+  } else if (model == sim::MoistureModel::kSuction || model == sim::MoistureModel::kHybrid) {
     // Model III ("hybrid") is the suction law with the sweep point's friction; it also takes
     // the physical inputs, mapped by the report's first-order translation.
     sim::SuctionMoisture su;
     const char* const kSuctionRange = "in [0, 100000] kPa";  // Tables 4-5 go to 250 kPa
-    if (law == "hybrid" && (r.has("moisture_pct") || r.has("grading_number"))) {
+    if (model == sim::MoistureModel::kHybrid &&
+        (r.has("moisture_pct") || r.has("grading_number"))) {
       if (!kind)
         throw InputError("moisture.law",
                          "hybrid with moisture_pct or grading_number needs an "
@@ -300,7 +303,7 @@ MoistureInput parse_moisture_input(const json& j,
     }
     out.derived["suction_kPa"] = su.suction_Pa / 1e3;
     out.law = su;
-  } else if (law == "composition") {
+  } else if (model == sim::MoistureModel::kComposition) {
     // Model II: Gupta-Larson suction of the fine mixture, scaled to the DEM by eq 18.
     calib::SoilComposition c;
     if (!r.has("moisture_vol_pct"))
@@ -320,7 +323,7 @@ MoistureInput parse_moisture_input(const json& j,
     calib::SuctionEstimate est;
     try {
       est = calib::suction_from_moisture(calib::load_gupta_larson(gupta_larson_path()), c,
-                                       moisture / 100.0, suspect);
+                                         moisture / 100.0, suspect);
     } catch (const std::invalid_argument& e) {
       throw InputError("moisture.moisture_vol_pct", e.what());
     } catch (const std::runtime_error& e) {
@@ -335,7 +338,7 @@ MoistureInput parse_moisture_input(const json& j,
                    {"skipped_suspect_row", est.skipped_suspect_row},
                    {"gupta_larson_table", gupta_larson_path()}};
     out.law = su;
-  } else if (law == "liquid-bridge") {
+  } else if (model == sim::MoistureModel::kLiquidBridge) {
     // Model I: bridges sized from the particles as they lie once moisture is added.
     sim::LiquidBridgeSpec b;
     if (!r.has("moisture_pct"))
@@ -795,6 +798,7 @@ sim::ProcedureDef parse_procedure_spec(const json& doc, sim::TestKind kind,
   }
   const MoistureInput moisture = read_laws_and_numerics(r, s, kind);
   def.moisture_model = moisture.model;
+  def.friction_from_moisture = moisture.friction.has_value();
   def.liquid_bridge = moisture.bridge;
   def.moisture_inputs = moisture.inputs.dump();
   if (procedure) {
@@ -815,10 +819,10 @@ sim::ProcedureDef parse_procedure_spec(const json& doc, sim::TestKind kind,
         previous = def.specimen.fines_passing_fraction[k] = f[k].get<double>();
       }
     }
-    const std::string test = p.text("test", kind == sim::TestKind::kLwd ? "lwd" : "dcp");
-    if (test != (kind == sim::TestKind::kLwd ? "lwd" : "dcp")) {
-      throw InputError("procedure.test", "is \"" + test + "\" but this command runs " +
-                                             (kind == sim::TestKind::kLwd ? "lwd" : "dcp"));
+    const std::string test = p.text("test", sim::test_name(kind));
+    if (test != sim::test_name(kind)) {
+      throw InputError("procedure.test",
+                       "is \"" + test + "\" but this command runs " + sim::test_name(kind));
     }
     for (Section& sec : procedure_sections(def)) {
       if (sec.name[0] == '\0') {
@@ -853,12 +857,9 @@ sim::ProcedureDef parse_procedure_spec_text(const std::string& text, sim::TestKi
 }
 
 bool is_unmodified_preset(const sim::ProcedureDef& def) {
-  sim::ProcedureDef preset;
-  try {
-    preset = sim::procedure_preset(def.kind, def.preset);
-  } catch (const std::invalid_argument&) {
-    return false;  // "custom" or another name
-  }
+  if (def.preset == sim::Preset::kCustom)
+    return false;
+  sim::ProcedureDef preset = sim::procedure_preset(def.kind, def.preset);
   preset.specimen.seed = def.specimen.seed;
   preset.laws.moisture = def.laws.moisture;
   preset.laws.particle_friction = def.laws.particle_friction;
@@ -866,6 +867,7 @@ bool is_unmodified_preset(const sim::ProcedureDef& def) {
   preset.moisture_model = def.moisture_model;
   preset.liquid_bridge = def.liquid_bridge;
   preset.moisture_inputs = def.moisture_inputs;
+  preset.friction_from_moisture = def.friction_from_moisture;
   preset.hold_until_s = def.hold_until_s;
   return procedure_to_json(preset) == procedure_to_json(def);
 }
@@ -928,8 +930,8 @@ json procedure_to_json(const sim::ProcedureDef& def_in) {
   doc["design_impact_speed_m_per_s"] = s.design_impact_speed_m_per_s;
   doc["skin_fraction_of_min_radius"] = s.skin_fraction_of_min_radius;
   doc["threads"] = s.threads;
-  json procedure = {{"test", def.kind == sim::TestKind::kLwd ? "lwd" : "dcp"},
-                    {"preset", def.preset},
+  json procedure = {{"test", sim::test_name(def.kind)},
+                    {"preset", sim::preset_name(def.preset)},
                     {"mixture_name", def.specimen.mixture_name}};
   for (const Section& sec : procedure_sections(def)) {
     if (sec.name[0] == '\0')

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "calib/translation.hpp"
-#include "sim_core/virtual_tests/procedures.hpp"
 #include "sim_core/scene.hpp"
+#include "sim_core/virtual_tests/procedures.hpp"
 
 namespace wetbase::service {
 
@@ -50,7 +50,7 @@ sim::ProcedureDef parse_procedure_spec_text(const std::string& text, sim::TestKi
 // A "moisture" object: {"law": none | exponential | suction | hybrid | composition |
 // liquid-bridge, ...} with the law's engine parameters or physical inputs (docs/moisture.md).
 struct MoistureInput {
-  std::string model;
+  sim::MoistureModel model = sim::MoistureModel::kNone;
   sim::MoistureLaw law;  // the engine law (liquid bridges: sized later from the particles)
   std::optional<sim::LiquidBridgeSpec> bridge;
   std::optional<double> friction;                     // hybrid with grading_number: mu from the map

@@ -6,10 +6,10 @@
 #include <filesystem>
 
 #include "sim_core/hash.hpp"
+#include "sim_core/version.hpp"
 #include "sim_core/virtual_tests/measure.hpp"
 #include "sim_core/virtual_tests/procedures.hpp"
 #include "sim_core/virtual_tests/settle.hpp"
-#include "sim_core/version.hpp"
 
 namespace wetbase::sim {
 

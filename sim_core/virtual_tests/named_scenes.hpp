@@ -3,8 +3,8 @@
 #include <cstdint>
 #include <string>
 
-#include "sim_core/virtual_tests/generate.hpp"
 #include "sim_core/scene.hpp"
+#include "sim_core/virtual_tests/generate.hpp"
 #include "sim_core/world.hpp"
 
 namespace wetbase::sim {

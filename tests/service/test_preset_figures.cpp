@@ -85,7 +85,7 @@ TEST_CASE("Preset figures are those of the committed accuracy studies", "[preset
   for (const TestKind kind : {TestKind::kLwd, TestKind::kDcp}) {
     const std::string test = kind == TestKind::kLwd ? "lwd" : "dcp";
     INFO(test);
-    const auto figures = wetbase::sim::preset_figures(kind, "quick");
+    const auto figures = wetbase::sim::preset_figures(kind, wetbase::sim::Preset::kQuick);
     REQUIRE(figures.has_value());
     const PresetFigures& f = *figures;
     const std::string headline = f.quantity;
@@ -128,7 +128,7 @@ TEST_CASE("Preset figures are those of the committed accuracy studies", "[preset
       wall.push_back(r.at("wall_s").get<double>());
     }
     REQUIRE(value.size() >= 2);
-    const auto f = wetbase::sim::preset_figures(kind, "standard");
+    const auto f = wetbase::sim::preset_figures(kind, wetbase::sim::Preset::kStandard);
     REQUIRE(f.has_value());
     check_spread(*f, value, wall, lwd ? 0.05 : 0.005);
     // The step and settle ladders at this size (2 seeds per setting).
@@ -144,7 +144,7 @@ TEST_CASE("Preset figures are those of the committed accuracy studies", "[preset
   for (const TestKind kind : {TestKind::kLwd, TestKind::kDcp}) {
     const bool lwd = kind == TestKind::kLwd;
     INFO((lwd ? "report lwd" : "report dcp"));
-    const auto f = wetbase::sim::preset_figures(kind, "report");
+    const auto f = wetbase::sim::preset_figures(kind, wetbase::sim::Preset::kReport);
     REQUIRE(f.has_value());
     std::vector<double> value, wall;
     for (int seed = 1; seed <= f->seeds; ++seed) {
@@ -155,7 +155,8 @@ TEST_CASE("Preset figures are those of the committed accuracy studies", "[preset
       CHECK(r.at("seed") == seed);
       double protocol_wall_s = 0.0;
       for (const json& p : r.at("phases")) {
-        if (!wetbase::sim::is_hold_phase(p.at("name").get<std::string>()))
+        if (wetbase::sim::phase_kind_of_name(p.at("name").get<std::string>()) !=
+            wetbase::sim::PhaseKind::kHold)
           protocol_wall_s += p.at("wall_s").get<double>();
       }
       value.push_back(r.at(lwd ? "deflection_um" : "dpi_mm_per_blow").get<double>());
@@ -164,7 +165,8 @@ TEST_CASE("Preset figures are those of the committed accuracy studies", "[preset
     check_spread(*f, value, wall, lwd ? 0.05 : 0.005);
     CHECK_FALSE(f->source.empty());
   }
-  CHECK_FALSE(wetbase::sim::preset_figures(TestKind::kLwd, "custom").has_value());
+  CHECK_FALSE(
+      wetbase::sim::preset_figures(TestKind::kLwd, wetbase::sim::Preset::kCustom).has_value());
 }
 
 TEST_CASE("Preset figures apply to a preset changed only by the sweep point or the run",
@@ -184,6 +186,6 @@ TEST_CASE("Preset figures apply to a preset changed only by the sweep point or t
   finer.laws.time_step_safety = 0.25;
   CHECK_FALSE(is_unmodified_preset(finer));
   wetbase::sim::ProcedureDef custom = d;
-  custom.preset = "custom";
+  custom.preset = wetbase::sim::Preset::kCustom;
   CHECK_FALSE(is_unmodified_preset(custom));
 }

@@ -126,7 +126,7 @@ TEST_CASE("Procedure scenes round-trip and refuse bad input by field", "[scene_j
       def.specimen.fines_passing_fraction[1] = 0.3;
       def.specimen.fines_passing_fraction[2] = 0.1;
       def.laws.moisture = wetbase::sim::SuctionMoisture{114e3};
-      def.moisture_model = "suction";
+      def.moisture_model = wetbase::sim::MoistureModel::kSuction;
       const nlohmann::json once = procedure_to_json(def);
       const nlohmann::json twice = procedure_to_json(parse_procedure_spec(once, kind, "quick"));
       CHECK(once == twice);
@@ -165,9 +165,11 @@ TEST_CASE("Procedure scenes round-trip and refuse bad input by field", "[scene_j
   // No moisture block is the dry model, named as the presets and {"law": "none"} name it.
   for (const char* text : {"{}", R"({"moisture": {"law": "none"}})"}) {
     CAPTURE(text);
-    CHECK(parse_procedure_spec_text(text, TestKind::kDcp, "report").moisture_model == "none");
+    CHECK(parse_procedure_spec_text(text, TestKind::kDcp, "report").moisture_model ==
+          wetbase::sim::MoistureModel::kNone);
   }
-  CHECK(wetbase::sim::procedure_preset(TestKind::kDcp, "report").moisture_model == "none");
+  CHECK(wetbase::sim::procedure_preset(TestKind::kDcp, "report").moisture_model ==
+        wetbase::sim::MoistureModel::kNone);
   // A fill target gives the count at the report's settled solid fraction of 0.6.
   const auto def =
       parse_procedure_spec_text(R"({"generate": {"fill_height_m": 0.1}})", TestKind::kLwd, "quick");

@@ -4,9 +4,9 @@
 #include <filesystem>
 #include <numbers>
 
+#include "sim_core/rigid_bodies.hpp"
 #include "sim_core/virtual_tests/measure.hpp"
 #include "sim_core/virtual_tests/procedures.hpp"
-#include "sim_core/rigid_bodies.hpp"
 #include "tests/sim_core/fixtures.hpp"
 
 using namespace wetbase::test;
@@ -210,12 +210,14 @@ TEST_CASE("LWD: phases end by their rules, the specimen is cached, and a resumed
   REQUIRE(first.phases.size() >= 8);
   CHECK(first.phases[0].name == "drop");
   CHECK_FALSE(first.specimen_from_cache);
-  CHECK(first.phases[1].ended == "instant");
+  CHECK(first.phases[1].ended == PhaseEnd::kInstant);
+  CHECK(first.phases[1].kind == PhaseKind::kMoistureOn);
   for (const PhaseRecord& p : first.phases) {
-    INFO(p.name << " " << p.ended << " " << p.simulated_s);
+    INFO(p.name << " " << ended_text(p.ended, p.series) << " " << p.simulated_s);
     // Every phase says how it ended; settled phases stop before their cap.
-    CHECK(
-        (p.ended.rfind("settled", 0) == 0 || p.ended.rfind("cap", 0) == 0 || p.ended == "instant"));
+    CHECK((p.ended == PhaseEnd::kSettled || p.ended == PhaseEnd::kCap ||
+           p.ended == PhaseEnd::kInstant));
+    CHECK(phase_kind_of_name(p.name) == p.kind);
   }
   REQUIRE(first.peak_deflections_um.size() == 3);  // 1 seating + 2 measured (cap)
   for (double d : first.peak_deflections_um)
@@ -291,7 +293,7 @@ TEST_CASE("A hold after the LWD: the specimen stays at rest, and a hold resumes 
   CHECK(held.simulated_s == Approx(def.hold_until_s).margin(held.dt_s));
   REQUIRE(held.phases.size() == plain.phases.size() + 2);
   CHECK(held.phases[plain.phases.size()].name == "hold 1");
-  CHECK(held.phases[plain.phases.size()].ended == "duration");
+  CHECK(held.phases[plain.phases.size()].ended == PhaseEnd::kDuration);
   CHECK(held.phases[plain.phases.size()].simulated_s == Approx(kHoldSegmentS).margin(held.dt_s));
   CHECK(held.phases.back().name == "hold 2");
   CHECK(held.phases.back().simulated_s == Approx(0.1).margin(held.dt_s));
@@ -349,8 +351,8 @@ TEST_CASE("an interrupted dry drop resumes from its checkpoint", "[procedures][s
   CHECK_THROWS_AS(run_procedure(def, stopping), Interrupted);
   REQUIRE(saved.phase.active);
   CHECK(saved.phase.name == "drop");
-  CHECK(saved.stage == -1);
-  CHECK(!saved.checkpoint_file.empty());
+  CHECK(saved.stage == Stage::kDrop);
+  CHECK(saved.checkpoint != CheckpointSlot::kNone);
 
   RunControl resuming = stopping;
   resuming.stop_at_step = 0;
@@ -428,7 +430,7 @@ TEST_CASE(
   RunControl plain;
   plain.cache_dir = fresh_dir("midphase-cache");
   const TestResult reference = run_procedure(def, plain);
-  REQUIRE(reference.phases[0].ended == "settled");
+  REQUIRE(reference.phases[0].ended == PhaseEnd::kSettled);
   const double cut_after_s = 0.8 * reference.phases[0].simulated_s;
 
   RunControl control;
@@ -445,8 +447,8 @@ TEST_CASE(
     if (!kept.phase.active && p.phase.name == "drop" && !p.history.empty() &&
         p.history.back().time_s > cut_after_s) {
       kept = p;
-      std::filesystem::copy_file(control.checkpoint_dir + "/" + p.checkpoint_file,
-                                 aside + "/" + p.checkpoint_file);
+      std::filesystem::copy_file(control.checkpoint_dir + "/" + checkpoint_file_name(p.checkpoint),
+                                 aside + "/" + checkpoint_file_name(p.checkpoint));
     }
   };
   const TestResult checkpointed = run_procedure(def, control);
