@@ -497,9 +497,10 @@ void print_plain_result(const sim::TestResult& result, const sim::ProcedureDef& 
 int run_and_report(const char* name, const TestOptions& o, const sim::ProcedureDef& def,
                    const sim::RunControl& control, const sim::ProcedureProgress* resumed) {
   try {
+    // Read before the run, so that missing result files fail at once.
+    const std::optional<sim::PresetFigures> figures = applicable_preset_figures(def);
     const sim::TestResult result = sim::run_procedure(def, control, resumed);
     std::signal(SIGINT, SIG_DFL);
-    const std::optional<sim::PresetFigures> figures = applicable_preset_figures(def);
     const json out = test_result_json(result, def, figures);
     if (!o.out_dir.empty())
       sim::write_atomically(o.out_dir + "/" + sim::kResultFile, out.dump(2) + "\n");

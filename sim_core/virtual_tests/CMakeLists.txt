@@ -7,6 +7,7 @@ add_library(wetbase_virtual_tests
   names.cpp
   named_scenes.cpp
   phase_runner.cpp
+  preset_figures.cpp
   presets.cpp
   procedure_phases.cpp
   procedures.cpp
@@ -19,4 +20,7 @@ target_link_libraries(wetbase_virtual_tests
   PRIVATE wetbase_warnings)
 # The same floating-point rules as the engine: a procedure's measurements (settled heights,
 # peak deflections) are part of the results that must be bit-identical on every machine.
+# The committed results the presets' figures are read from (preset_figures.cpp).
+target_compile_definitions(wetbase_virtual_tests PRIVATE
+  WETBASE_DEFAULT_RESULTS_DIR="${PROJECT_SOURCE_DIR}/bench/results")
 target_compile_options(wetbase_virtual_tests PRIVATE -fno-math-errno -ffp-contract=off)

@@ -23,7 +23,8 @@ ProcedureDef procedure_preset(TestKind kind, const std::string& preset);
 // the surcharge its depth.
 void scale_specimen(ProcedureDef& def, double s);
 // What one run of a preset is worth, as measured with `wetbase study accuracy` and the report
-// runs on this machine (docs/accuracy.md, "The presets"; the files named in `source`). Results
+// runs on this machine (docs/accuracy.md, "The presets"; the files named in `source`), read
+// from those committed files under bench/results (preset_figures.cpp). Results
 // of an unmodified preset carry them, so that one run is not read more precisely than it is.
 // NaN: not measured yet. Measured dry at the default friction.
 struct PresetFigures {
@@ -39,7 +40,7 @@ struct PresetFigures {
   double wall_s_min = std::nan(""), wall_s_max = std::nan("");  // one run, 1 thread
   std::string source;
 };
-// std::nullopt for Preset::kCustom.
+// std::nullopt for Preset::kCustom; throws std::runtime_error when the files are missing.
 std::optional<PresetFigures> preset_figures(TestKind kind, Preset preset);
 
 }  // namespace wetbase::sim
