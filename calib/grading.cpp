@@ -20,7 +20,10 @@ std::string sieve_name(int k) {
 }  // namespace
 
 GradingNumbers grading_numbers(const SieveAnalysis& s) {
-  for (int k = 0; k < 7; ++k) {
+  const bool fines_unknown =
+      std::isnan(s.passing_pct[4]) && std::isnan(s.passing_pct[5]) && std::isnan(s.passing_pct[6]);
+  const int sieves = fines_unknown ? 4 : 7;
+  for (int k = 0; k < sieves; ++k) {
     const double p = s.passing_pct[k];
     if (!std::isfinite(p) || p < 0.0 || p > 100.0) {
       char what[96];
@@ -37,11 +40,11 @@ GradingNumbers grading_numbers(const SieveAnalysis& s) {
       throw std::invalid_argument(what);
     }
   }
+  // Sums of percentages, then / 100 (eq 1 as written).
+  const double* p = s.passing_pct;
   GradingNumbers g;
-  for (int k = 0; k < 4; ++k)
-    g.coarse += s.passing_pct[k] / 100.0;
-  for (int k = 4; k < 7; ++k)
-    g.fine += s.passing_pct[k] / 100.0;
+  g.coarse = (p[0] + p[1] + p[2] + p[3]) / 100.0;
+  g.fine = fines_unknown ? std::nan("") : (p[4] + p[5] + p[6]) / 100.0;
   g.grading_number = g.coarse + g.fine;
   return g;
 }

@@ -20,7 +20,10 @@ struct GradingNumbers {
 };
 
 // Throws std::invalid_argument naming the sieve and the rule (finite, 0-100 %, not increasing
-// towards the finer sieves).
+// towards the finer sieves). The three fine sieves (2.0, 0.425, 0.075 mm) may all be NaN: the
+// fines were not analysed (a DEM mixture whose fines are implicit); then fine and
+// grading_number are NaN and coarse is still given. A material with nothing below 4.75 mm
+// gives 0 at those sieves, and a fine number of 0.
 GradingNumbers grading_numbers(const SieveAnalysis& s);
 
 // MnDOT Class 5 band (report Table 1): the sieves outside it, as "4.75 mm: 82 % (band 35-80)";

@@ -176,8 +176,9 @@ json test_result_json(const sim::TestResult& r, const sim::ProcedureDef& def,
   out["mixture"] = def.specimen.mixture_name;
   out["cylinder_diameter_mm"] = 2e3 * def.specimen.cylinder_radius_m;
   out["fines_fraction"] = def.specimen.fines_fraction;
-  out["coarse_grading_number"] = r.gradation.coarse_grading_number;
-  out["grading_number"] = number_or_null(r.gradation.grading_number);
+  const calib::GradingNumbers grading = mixture_grading_numbers(r.gradation);
+  out["coarse_grading_number"] = grading.coarse;
+  out["grading_number"] = number_or_null(grading.grading_number);
   out["particles"] = r.particles;
   out["dt_s"] = r.dt_s;
   out["simulated_s"] = r.simulated_s;

@@ -1,5 +1,6 @@
 #include "service/scene_json.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -854,6 +855,12 @@ sim::ProcedureDef parse_procedure_spec_text(const std::string& text, sim::TestKi
     throw InputError("(document)", std::string("malformed JSON: ") + e.what());
   }
   return parse_procedure_spec(doc, kind, default_preset);
+}
+
+calib::GradingNumbers mixture_grading_numbers(const sim::Gradation& g) {
+  calib::SieveAnalysis s;
+  std::copy(std::begin(g.percent_passing), std::end(g.percent_passing), s.passing_pct);
+  return calib::grading_numbers(s);
 }
 
 bool is_unmodified_preset(const sim::ProcedureDef& def) {

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "calib/grading.hpp"
 #include "calib/translation.hpp"
 #include "sim_core/scene.hpp"
 #include "sim_core/virtual_tests/procedures.hpp"
@@ -62,6 +63,10 @@ MoistureInput parse_moisture_input(const nlohmann::json& moisture,
                                    std::optional<sim::TestKind> kind);
 // The report's printed first-order maps GN(mu), w(tau) (eqs 26-29 LWD, 33-35 DCP).
 calib::Maps report_first_order_maps(sim::TestKind kind);
+
+// Grading numbers (report eq 1, B.1) of a DEM mixture's sieve analysis, as results carry them:
+// the fine and total numbers NaN when the fines' own gradation is not given.
+calib::GradingNumbers mixture_grading_numbers(const sim::Gradation& g);
 
 // The definition in that format; parses back to the same definition.
 nlohmann::json procedure_to_json(const sim::ProcedureDef& def);

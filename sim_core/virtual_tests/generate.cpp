@@ -69,20 +69,16 @@ Gradation mixture_gradation(const std::vector<SizeClass>& mixture, double fines_
       if (2e3 * k.mean_radius_m <= Gradation::kSieves_mm[s])
         coarse_passing += k.volume_fraction / total;
     }
-    g.percent_passing[s] =
-        100.0 * ((1.0 - fines_mass_fraction) * coarse_passing + fines_mass_fraction);
+    // At most 100 %: the class shares, each normalised, can sum to an ulp above 1.
+    g.percent_passing[s] = std::min(
+        100.0, 100.0 * ((1.0 - fines_mass_fraction) * coarse_passing + fines_mass_fraction));
   }
   for (int s = 0; s < 3; ++s) {
-    g.percent_passing[4 + s] = 100.0 * fines_mass_fraction * fines_passing_fraction[s];
+    // Nothing below 4.75 mm: nothing passes the finer sieves, known even without the fines'
+    // gradation.
+    g.percent_passing[4 + s] =
+        fines_mass_fraction == 0.0 ? 0.0 : 100.0 * fines_mass_fraction * fines_passing_fraction[s];
   }
-  g.coarse_grading_number =
-      (g.percent_passing[0] + g.percent_passing[1] + g.percent_passing[2] + g.percent_passing[3]) /
-      100.0;
-  g.fine_grading_number =
-      (g.percent_passing[4] + g.percent_passing[5] + g.percent_passing[6]) / 100.0;
-  if (fines_mass_fraction == 0.0)
-    g.fine_grading_number = 0.0;  // nothing below 4.75 mm: known to be zero
-  g.grading_number = g.coarse_grading_number + g.fine_grading_number;
   return g;
 }
 

@@ -29,16 +29,15 @@ std::vector<SizeClass> mono10_mixture();
 std::vector<SizeClass> named_mixture(const std::string& name);
 const std::vector<std::string>& mixture_names();
 
-// Sieve analysis of a DEM mixture (report eq 1 and B.1). The DEM resolves only the coarse
-// particles; fines_mass_fraction of the real material (all passing 4.75 mm) is implicit.
-// As in the report's Table 16, a size class passes a sieve when its mean diameter does.
+// Sieve analysis of a DEM mixture (the percent passing of report eq 1 and B.1; calib's
+// grading_numbers turns it into grading numbers). The DEM resolves only the coarse particles;
+// fines_mass_fraction of the real material (all passing 4.75 mm) is implicit. As in the
+// report's Table 16, a size class passes a sieve when its mean diameter does.
 struct Gradation {
   static constexpr double kSieves_mm[7] = {25.0, 19.0, 9.5, 4.75, 2.0, 0.425, 0.075};
+  // By mass, largest sieve first. The three fine sieves are NaN when the fines' own gradation
+  // is unknown, 0 when there are no fines.
   double percent_passing[7] = {};
-  double coarse_grading_number = 0.0;  // eq B.1: the four coarse sieves / 100
-  // Eq 1 needs the fines' own gradation; NaN unless it was given.
-  double fine_grading_number = 0.0;
-  double grading_number = 0.0;
 };
 // fines_passing_fraction: share of the fines passing 2.0, 0.425 and 0.075 mm (NaN: unknown).
 Gradation mixture_gradation(const std::vector<SizeClass>& mixture, double fines_mass_fraction,

@@ -268,3 +268,56 @@ TEST_CASE("Moisture models from physical inputs: derived parameters, round trip,
   CHECK(procedure_field_of(R"({"moisture": {"law": "liquid-bridge", "moisture_pct": "8"}})") ==
         "moisture.moisture_pct");
 }
+
+TEST_CASE("Grading numbers of the named mixtures reproduce report Table 16", "[scene_json]") {
+  using wetbase::sim::mixture_gradation;
+  using wetbase::sim::named_mixture;
+  const double unknown[3] = {NAN, NAN, NAN};
+  // Table 16, 0 % and 35 % below 4.75 mm. Two decimals printed: tolerance 0.005.
+  const struct {
+    const char* name;
+    double cgn0, cgn35;
+  } rows[] = {
+      {"mono10", 2.00, 2.70}, {"bi1", 2.70, 3.15}, {"bi2", 2.93, 3.30}, {"tri1", 2.24, 2.85}};
+  for (const auto& row : rows) {
+    INFO(row.name);
+    // Half a unit of the last printed digit (plus round-off: 2.925 prints as 2.93).
+    CHECK(
+        mixture_grading_numbers(mixture_gradation(named_mixture(row.name), 0.0, unknown)).coarse ==
+        Approx(row.cgn0).margin(0.005 + 1e-12));
+    // The report rounds 2.856 (tri1) down to 2.85; 0.01 covers its rounding.
+    CHECK(
+        mixture_grading_numbers(mixture_gradation(named_mixture(row.name), 0.35, unknown)).coarse ==
+        Approx(row.cgn35).margin(0.01));
+  }
+  const auto dry =
+      mixture_grading_numbers(mixture_gradation(named_mixture("class5"), 0.0, unknown));
+  CHECK(dry.fine == 0.0);  // no fines at all: known, not unknown
+  CHECK(dry.grading_number == dry.coarse);
+  const auto implicit =
+      mixture_grading_numbers(mixture_gradation(named_mixture("class5"), 0.35, unknown));
+  CHECK(std::isnan(implicit.fine));
+  CHECK(std::isnan(implicit.grading_number));
+  CHECK(implicit.coarse ==
+        Approx(1.0 + 0.85 * 0.65 + 0.35 + 0.39 * 0.65 + 0.35 + 0.35).epsilon(1e-12));
+  const double fines[3] = {0.6, 0.3, 0.1};
+  const auto g = mixture_grading_numbers(mixture_gradation(named_mixture("class5"), 0.35, fines));
+  CHECK(g.fine == Approx(0.35 * (0.6 + 0.3 + 0.1)).epsilon(1e-12));
+  CHECK(g.grading_number == Approx(g.coarse + 0.35).epsilon(1e-12));
+}
+
+TEST_CASE("calib's grading numbers take fines not analysed as NaN, not as an error",
+          "[scene_json]") {
+  wetbase::calib::SieveAnalysis s{{100, 85, 39, 35, NAN, NAN, NAN}};
+  const auto g = wetbase::calib::grading_numbers(s);
+  CHECK(g.coarse == Approx(2.59).epsilon(1e-12));
+  CHECK(std::isnan(g.fine));
+  CHECK(std::isnan(g.grading_number));
+  // Only all three together: one missing fine sieve is an error.
+  s.passing_pct[4] = 20;
+  CHECK_THROWS_WITH(wetbase::calib::grading_numbers(s), Catch::Contains("passing_0.425_mm_pct"));
+  // Nothing below 4.75 mm: a fine number of 0.
+  const wetbase::calib::SieveAnalysis coarse{{100, 85, 39, 0, 0, 0, 0}};
+  CHECK(wetbase::calib::grading_numbers(coarse).fine == 0.0);
+  CHECK(wetbase::calib::grading_numbers(coarse).grading_number == Approx(2.24).epsilon(1e-12));
+}

@@ -92,30 +92,26 @@ TEST_CASE("E_LWD from the mean peak deflection reproduces report Table 13", "[pr
   CHECK(lwd_modulus_MPa(half, 137.0) == Approx(0.5 * lwd_modulus_MPa(lwd, 137.0)).epsilon(1e-12));
 }
 
-TEST_CASE("Grading numbers of the named mixtures reproduce report Table 16", "[procedures]") {
+TEST_CASE("Sieve analysis of a DEM mixture: coarse classes, implicit fines", "[procedures]") {
+  // The grading numbers of report Table 16 from it: tests/service/test_scene_json.cpp.
   const double unknown[3] = {NAN, NAN, NAN};
-  // Table 16, 0 % and 35 % below 4.75 mm. Two decimals printed: tolerance 0.005.
-  const struct {
-    const char* name;
-    double cgn0, cgn35;
-  } rows[] = {
-      {"mono10", 2.00, 2.70}, {"bi1", 2.70, 3.15}, {"bi2", 2.93, 3.30}, {"tri1", 2.24, 2.85}};
-  for (const auto& row : rows) {
-    INFO(row.name);
-    // Half a unit of the last printed digit (plus round-off: 2.925 prints as 2.93).
-    CHECK(mixture_gradation(named_mixture(row.name), 0.0, unknown).coarse_grading_number ==
-          Approx(row.cgn0).margin(0.005 + 1e-12));
-    // The report rounds 2.856 (tri1) down to 2.85; 0.01 covers its rounding.
-    CHECK(mixture_gradation(named_mixture(row.name), 0.35, unknown).coarse_grading_number ==
-          Approx(row.cgn35).margin(0.01));
-  }
+  // class5: 22, 13 and 7 mm at 15, 46 and 39 % by volume; a class passes when its mean does.
   const Gradation dry = mixture_gradation(named_mixture("class5"), 0.0, unknown);
-  CHECK(dry.fine_grading_number == 0.0);  // no fines at all: known, not unknown
-  CHECK(std::isnan(mixture_gradation(named_mixture("class5"), 0.35, unknown).grading_number));
+  CHECK(dry.percent_passing[0] == 100.0);
+  CHECK(dry.percent_passing[1] == Approx(85.0).epsilon(1e-12));
+  CHECK(dry.percent_passing[2] == Approx(39.0).epsilon(1e-12));
+  CHECK(dry.percent_passing[3] == 0.0);
+  for (int k = 4; k < 7; ++k)
+    CHECK(dry.percent_passing[k] == 0.0);  // no fines at all: known, not unknown
+  const Gradation wet = mixture_gradation(named_mixture("class5"), 0.35, unknown);
+  CHECK(wet.percent_passing[0] == 100.0);
+  CHECK(wet.percent_passing[3] == Approx(35.0).epsilon(1e-12));  // all fines pass 4.75 mm
+  for (int k = 4; k < 7; ++k)
+    CHECK(std::isnan(wet.percent_passing[k]));  // their own gradation not given
   const double fines[3] = {0.6, 0.3, 0.1};
   const Gradation g = mixture_gradation(named_mixture("class5"), 0.35, fines);
-  CHECK(g.fine_grading_number == Approx(0.35 * (0.6 + 0.3 + 0.1)).epsilon(1e-12));
-  CHECK(g.grading_number == Approx(g.coarse_grading_number + 0.35).epsilon(1e-12));
+  CHECK(g.percent_passing[4] == Approx(100 * 0.35 * 0.6).epsilon(1e-12));
+  CHECK(g.percent_passing[6] == Approx(100 * 0.35 * 0.1).epsilon(1e-12));
   CHECK_THROWS_WITH(named_mixture("class6"), Catch::Contains("bi1"));
 }
 
