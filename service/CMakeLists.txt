@@ -1,4 +1,5 @@
 add_library(wetbase_service_lib
+  moisture.cpp
   scene_json.cpp
   summary.cpp
   args.cpp

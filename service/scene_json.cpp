@@ -10,7 +10,6 @@
 #include <sstream>
 #include <type_traits>
 
-#include "calib/soil_water.hpp"
 #include "sim_core/virtual_tests/generate.hpp"
 #include "sim_core/world.hpp"
 
@@ -225,166 +224,150 @@ sim::BodyDef parse_body(const json& j, const std::string& path, std::size_t mate
   return b;
 }
 
-[[maybe_unused]] std::string gupta_larson_path() {
-  if (const char* p = std::getenv("WETBASE_GUPTA_LARSON_TABLE"); p && *p)
-    return p;
-  return WETBASE_DEFAULT_MOISTURE_TABLE;
+}  // namespace
+
+namespace {
+
+// The "moisture" object's fields of each model into MoistureInputs, with their ranges.
+void read_exponential(ObjectReader& r, MoistureInputs& in) {
+  in.max_force_N = r.number("max_force_N", 0.0, 0.0, 1e6, "in [0, 1e6] N");
+  // Absent or 0: the volume-averaged radius of the scene's particles (report Fig 106).
+  in.bulk_radius_m =
+      r.number("bulk_radius_m", 0.0, 0.0, 1.0, "in [0, 1] m (0: the volume-averaged radius)");
+  in.critical_half_separation_m =
+      r.number("critical_half_separation_m", 0.0, 0.0, 1.0, "in [0, 1] m");
+}
+
+// Model III ("hybrid") is the suction law with the sweep point's friction; it also takes the
+// physical inputs, mapped by the report's first-order translation.
+void read_suction(ObjectReader& r, MoistureInputs& in) {
+  const char* const kSuctionRange = "in [0, 100000] kPa";  // Tables 4-5 go to 250 kPa
+  if (r.has("suction_kPa"))
+    in.suction_kPa = r.number("suction_kPa", 0.0, 0.0, 1e5, kSuctionRange);
+  if (in.model != sim::MoistureModel::kHybrid)
+    return;
+  if (r.has("moisture_pct"))
+    in.moisture_pct = r.number("moisture_pct", 0.0, 0.0, 30.0, "in [0, 30] % of dry mass");
+  if (r.has("grading_number"))
+    in.grading_number = r.number("grading_number", 0.0, 1.0, 10.0, "in [1, 10]");
+}
+
+void read_composition(ObjectReader& r, MoistureInputs& in) {
+  if (!r.has("moisture_vol_pct"))
+    throw InputError("moisture.moisture_vol_pct", "is required: in (0, 100) %");
+  in.moisture_vol_pct = r.positive("moisture_vol_pct", 0.0, 100.0, "in (0, 100) %");
+  in.silt_pct = r.number("silt_pct", 0.0, 0.0, 100.0, "in [0, 100] %");
+  in.clay_pct = r.number("clay_pct", 0.0, 0.0, 100.0, "in [0, 100] %");
+  in.organic_matter_pct = r.number("organic_matter_pct", 0.0, 0.0, 100.0, "in [0, 100] %");
+  in.bulk_density_g_per_cm3 =
+      r.number("bulk_density_g_per_cm3", 1.6, 0.5, 2.65, "in [0.5, 2.65] g/cm^3");
+  in.dem_to_prototype_size_ratio = r.positive(
+      "dem_to_prototype_size_ratio", calib::kReportDemToPrototypeSizeRatio, 1e4, "in (0, 1e4]");
+  in.include_suspect_rows = r.boolean("include_suspect_rows", false);
+}
+
+void read_liquid_bridge(ObjectReader& r, MoistureInputs& in) {
+  if (!r.has("moisture_pct"))
+    throw InputError("moisture.moisture_pct", "is required: in (0, 30] % of the dry mass");
+  in.moisture_pct = r.positive("moisture_pct", 0.0, 30.0, "in (0, 30] % of the dry mass");
+  if (r.has("surface_tension_N_per_m"))
+    in.surface_tension_N_per_m =
+        r.number("surface_tension_N_per_m", 0.0, 0.0, 1e4, "in [0, 1e4] N/m (gamma* = 7.56)");
+  if (r.has("prototype_diameter_mm")) {
+    // Eq 13 from the prototype size and liquid (water by default).
+    in.prototype_diameter_mm = r.positive("prototype_diameter_mm", 1.0, 1e3, "in (0, 1000] mm");
+    in.dem_diameter_mm = r.positive("dem_diameter_mm", 10.0, 1e3, "in (0, 1000] mm");
+    in.liquid_surface_tension_N_per_m = r.positive(
+        "liquid_surface_tension_N_per_m", sim::kWaterSurfaceTensionNPerM, 1.0, "in (0, 1] N/m");
+  }
+  if (r.has("surface_tension_factor"))
+    in.surface_tension_factor =
+        r.number("surface_tension_factor", 1.0, 0.0, 1e3, "in [0, 1000] (multiples of gamma*)");
+  in.contact_angle_deg = r.number("contact_angle_deg", 0.0, 0.0, 50.0, "in [0, 50] degrees");
+}
+
+sim::MoistureModel read_model(ObjectReader& r) {
+  const std::string law = r.text("law", "none");
+  const std::optional<sim::MoistureModel> model = sim::parse_moisture_model(law);
+#ifndef WETBASE_DRY_ONLY
+  if (model)
+    return *model;
+  throw InputError("moisture.law",
+                   "must be one of none, exponential, suction, hybrid, composition, "
+                   "liquid-bridge (got \"" +
+                       law + "\")");
+#else
+  if (model == sim::MoistureModel::kNone)
+    return *model;
+  throw InputError("moisture.law", "must be none in this dry-only build (got \"" + law + "\")");
+#endif
+}
+
+json derived_json(const MoistureDerived& d) {
+  json out = json::object();
+  if (d.map)
+    out["map"] = *d.map;
+  if (d.friction)
+    out["friction"] = *d.friction;
+  if (d.suction_kPa)
+    out["suction_kPa"] = *d.suction_kPa;
+  if (d.prototype_suction_kPa)
+    out["prototype_suction_kPa"] = *d.prototype_suction_kPa;
+  if (d.sand_pct)
+    out["sand_pct"] = *d.sand_pct;
+  if (d.gupta_larson_rows_bar)
+    out["gupta_larson_rows_bar"] = {(*d.gupta_larson_rows_bar)[0], (*d.gupta_larson_rows_bar)[1]};
+  if (d.skipped_suspect_row)
+    out["skipped_suspect_row"] = *d.skipped_suspect_row;
+  if (d.gupta_larson_table)
+    out["gupta_larson_table"] = *d.gupta_larson_table;
+  if (d.surface_tension_N_per_m)
+    out["surface_tension_N_per_m"] = *d.surface_tension_N_per_m;
+  return out;
 }
 
 }  // namespace
 
-calib::Maps report_first_order_maps(sim::TestKind kind) {
-  // The report's printed maps: eqs 26 and 28 (LWD; inverses eqs 27 and 29), eqs 33 and 35 (DCP;
-  // inverses eqs 34 and 35). tests/calib/test_translation.cpp derives them from eqs 23-25, 30-32.
-  return kind == sim::TestKind::kLwd ? calib::Maps{2.67, 0.0683, 18.5, 0.0, 2.26}
-                                     : calib::Maps{3.61, 0.00977, 9.20, 131.0, 0.673};
-}
-
-MoistureInput parse_moisture_input(const json& j,
-                                   [[maybe_unused]] std::optional<sim::TestKind> kind) {
+MoistureInputs read_moisture_inputs(const json& j) {
   ObjectReader r(j, "moisture");
-  const std::string law = r.text("law", "none");
-  MoistureInput out;
-  const std::optional<sim::MoistureModel> model = sim::parse_moisture_model(law);
-  if (model)
-    out.model = *model;
-  if (model == sim::MoistureModel::kNone) {
-    out.law = sim::NoMoisture{};
-#ifndef WETBASE_DRY_ONLY
-  } else if (model == sim::MoistureModel::kExponential) {
-    sim::ExponentialMoisture e;
-    e.max_force_N = r.number("max_force_N", 0.0, 0.0, 1e6, "in [0, 1e6] N");
-    // Absent or 0: the volume-averaged radius of the scene's particles (report Fig 106).
-    e.bulk_radius_m =
-        r.number("bulk_radius_m", 0.0, 0.0, 1.0, "in [0, 1] m (0: the volume-averaged radius)");
-    e.critical_half_separation_m =
-        r.number("critical_half_separation_m", 0.0, 0.0, 1.0, "in [0, 1] m");
-    out.law = e;
-  } else if (model == sim::MoistureModel::kSuction || model == sim::MoistureModel::kHybrid) {
-    // Model III ("hybrid") is the suction law with the sweep point's friction; it also takes
-    // the physical inputs, mapped by the report's first-order translation.
-    sim::SuctionMoisture su;
-    const char* const kSuctionRange = "in [0, 100000] kPa";  // Tables 4-5 go to 250 kPa
-    if (model == sim::MoistureModel::kHybrid &&
-        (r.has("moisture_pct") || r.has("grading_number"))) {
-      if (!kind)
-        throw InputError("moisture.law",
-                         "hybrid with moisture_pct or grading_number needs an "
-                         "lwd or dcp procedure (the maps differ per test)");
-      const calib::Maps maps = report_first_order_maps(*kind);
-      const bool lwd = *kind == sim::TestKind::kLwd;
-      out.derived["map"] = lwd ? "report first-order translation, eqs 27 and 29 (LWD)"
-                               : "report first-order translation, eqs 34 and 35 (DCP)";
-      if (r.has("moisture_pct") && r.has("suction_kPa"))
-        throw InputError("moisture.moisture_pct", "give either moisture_pct or suction_kPa");
-      if (r.has("moisture_pct")) {
-        const double w = r.number("moisture_pct", 0.0, 0.0, 30.0, "in [0, 30] % of dry mass");
-        try {
-          su.suction_Pa = 1e3 * maps.tau_kPa(w);
-        } catch (const std::domain_error& e) {
-          throw InputError("moisture.moisture_pct", e.what());
-        }
-      } else {
-        su.suction_Pa = 1e3 * r.number("suction_kPa", 0.0, 0.0, 1e5, kSuctionRange);
-      }
-      if (r.has("grading_number")) {
-        const double gn = r.number("grading_number", 0.0, 1.0, 10.0, "in [1, 10]");
-        try {
-          out.friction = maps.mu(gn);
-        } catch (const std::domain_error& e) {
-          throw InputError("moisture.grading_number", e.what());
-        }
-        if (!(*out.friction > 0.0 && *out.friction <= 2.0))
-          throw InputError("moisture.grading_number",
-                           "maps to a friction outside (0, 2]: " + std::to_string(*out.friction));
-        out.derived["friction"] = *out.friction;
-      }
-    } else {
-      su.suction_Pa = 1e3 * r.number("suction_kPa", 0.0, 0.0, 1e5, kSuctionRange);
-    }
-    out.derived["suction_kPa"] = su.suction_Pa / 1e3;
-    out.law = su;
-  } else if (model == sim::MoistureModel::kComposition) {
-    // Model II: Gupta-Larson suction of the fine mixture, scaled to the DEM by eq 18.
-    calib::SoilComposition c;
-    if (!r.has("moisture_vol_pct"))
-      throw InputError("moisture.moisture_vol_pct", "is required: in (0, 100) %");
-    const double moisture = r.positive("moisture_vol_pct", 0.0, 100.0, "in (0, 100) %");
-    c.silt_pct = r.number("silt_pct", 0.0, 0.0, 100.0, "in [0, 100] %");
-    c.clay_pct = r.number("clay_pct", 0.0, 0.0, 100.0, "in [0, 100] %");
-    c.organic_matter_pct = r.number("organic_matter_pct", 0.0, 0.0, 100.0, "in [0, 100] %");
-    if (c.silt_pct + c.clay_pct > 100.0)
-      throw InputError("moisture.clay_pct", "silt_pct + clay_pct must be at most 100 %");
-    c.sand_pct = 100.0 - c.silt_pct - c.clay_pct;
-    c.bulk_density_g_per_cm3 =
-        r.number("bulk_density_g_per_cm3", 1.6, 0.5, 2.65, "in [0.5, 2.65] g/cm^3");
-    const double ratio = r.positive("dem_to_prototype_size_ratio",
-                                    calib::kReportDemToPrototypeSizeRatio, 1e4, "in (0, 1e4]");
-    const bool suspect = r.boolean("include_suspect_rows", false);
-    calib::SuctionEstimate est;
-    try {
-      est = calib::suction_from_moisture(calib::load_gupta_larson(gupta_larson_path()), c,
-                                         moisture / 100.0, suspect);
-    } catch (const std::invalid_argument& e) {
-      throw InputError("moisture.moisture_vol_pct", e.what());
-    } catch (const std::runtime_error& e) {
-      throw InputError("moisture.law", e.what());
-    }
-    sim::SuctionMoisture su;
-    su.suction_Pa = 1e3 * calib::dem_suction_kPa(est.suction_kPa, ratio);
-    out.derived = {{"prototype_suction_kPa", est.suction_kPa},
-                   {"suction_kPa", su.suction_Pa / 1e3},
-                   {"sand_pct", c.sand_pct},
-                   {"gupta_larson_rows_bar", {est.wetter_row_bar, est.drier_row_bar}},
-                   {"skipped_suspect_row", est.skipped_suspect_row},
-                   {"gupta_larson_table", gupta_larson_path()}};
-    out.law = su;
-  } else if (model == sim::MoistureModel::kLiquidBridge) {
-    // Model I: bridges sized from the particles as they lie once moisture is added.
-    sim::LiquidBridgeSpec b;
-    if (!r.has("moisture_pct"))
-      throw InputError("moisture.moisture_pct", "is required: in (0, 30] % of the dry mass");
-    b.moisture_fraction =
-        r.positive("moisture_pct", 0.0, 30.0, "in (0, 30] % of the dry mass") / 100.0;
-    const int ways = int(r.has("surface_tension_factor")) + int(r.has("surface_tension_N_per_m")) +
-                     int(r.has("prototype_diameter_mm"));
-    if (ways > 1)
-      throw InputError("moisture.surface_tension_factor",
-                       "give one of surface_tension_factor, surface_tension_N_per_m, "
-                       "prototype_diameter_mm");
-    if (r.has("surface_tension_N_per_m")) {
-      b.surface_tension_N_per_m =
-          r.number("surface_tension_N_per_m", 0.0, 0.0, 1e4, "in [0, 1e4] N/m (gamma* = 7.56)");
-    } else if (r.has("prototype_diameter_mm")) {
-      // Eq 13 from the prototype size and liquid (water by default).
-      const double proto = r.positive("prototype_diameter_mm", 1.0, 1e3, "in (0, 1000] mm");
-      const double dem = r.positive("dem_diameter_mm", 10.0, 1e3, "in (0, 1000] mm");
-      const double liquid = r.positive("liquid_surface_tension_N_per_m",
-                                       sim::kWaterSurfaceTensionNPerM, 1.0, "in (0, 1] N/m");
-      b.surface_tension_N_per_m = sim::scaled_surface_tension_N_per_m(liquid, dem, proto);
-    } else {
-      b.surface_tension_N_per_m =
-          sim::kReferenceSurfaceTensionNPerM *
-          r.number("surface_tension_factor", 1.0, 0.0, 1e3, "in [0, 1000] (multiples of gamma*)");
-    }
-    b.contact_angle_rad = r.number("contact_angle_deg", 0.0, 0.0, 50.0, "in [0, 50] degrees") *
-                          std::numbers::pi / 180.0;
-    out.derived["surface_tension_N_per_m"] = b.surface_tension_N_per_m;
-    out.bridge = b;
-    out.law = sim::NoMoisture{};
-#endif
-  } else {
-    throw InputError("moisture.law",
-#ifndef WETBASE_DRY_ONLY
-                     "must be one of none, exponential, suction, hybrid, composition, "
-                     "liquid-bridge (got \"" +
-#else
-                     "must be none in this dry-only build (got \"" +
-#endif
-                         law + "\")");
+  MoistureInputs in;
+  in.model = read_model(r);
+  switch (in.model) {
+    case sim::MoistureModel::kNone:
+      break;
+    case sim::MoistureModel::kExponential:
+      read_exponential(r, in);
+      break;
+    case sim::MoistureModel::kSuction:
+    case sim::MoistureModel::kHybrid:
+      read_suction(r, in);
+      break;
+    case sim::MoistureModel::kComposition:
+      read_composition(r, in);
+      break;
+    case sim::MoistureModel::kLiquidBridge:
+      read_liquid_bridge(r, in);
+      break;
   }
   r.finish();
+  return in;
+}
+
+MoistureInput parse_moisture_input(const json& j, std::optional<sim::TestKind> kind) {
+  const MoistureInputs in = read_moisture_inputs(j);
+  ResolvedMoisture resolved;
+  try {
+    resolved = resolve_moisture(in, kind);
+  } catch (const MoistureError& e) {
+    throw InputError("moisture." + e.field(), e.what());
+  }
+  MoistureInput out;
+  out.model = resolved.model;
+  out.law = resolved.law;
+  out.bridge = resolved.bridge;
+  out.friction = resolved.friction;
   out.inputs = j;
+  out.derived = derived_json(resolved.derived);
   return out;
 }
 

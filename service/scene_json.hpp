@@ -8,6 +8,7 @@
 
 #include "calib/grading.hpp"
 #include "calib/translation.hpp"
+#include "service/moisture.hpp"
 #include "sim_core/scene.hpp"
 #include "sim_core/virtual_tests/procedures.hpp"
 
@@ -59,10 +60,11 @@ struct MoistureInput {
   nlohmann::json derived = nlohmann::json::object();  // model parameters derived from it
 };
 // kind selects the LWD or DCP maps of a hybrid model given moisture_pct or grading_number.
+// read_moisture_inputs (the object's fields and ranges) then resolve_moisture (moisture.hpp);
+// errors as InputError("moisture.FIELD", ...).
 MoistureInput parse_moisture_input(const nlohmann::json& moisture,
                                    std::optional<sim::TestKind> kind);
-// The report's printed first-order maps GN(mu), w(tau) (eqs 26-29 LWD, 33-35 DCP).
-calib::Maps report_first_order_maps(sim::TestKind kind);
+MoistureInputs read_moisture_inputs(const nlohmann::json& moisture);
 
 // Grading numbers (report eq 1, B.1) of a DEM mixture's sieve analysis, as results carry them:
 // the fine and total numbers NaN when the fines' own gradation is not given.

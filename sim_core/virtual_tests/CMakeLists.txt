@@ -4,6 +4,7 @@
 # the run directory's progress.json; the engine stays free of it.
 add_library(wetbase_virtual_tests
   generate.cpp
+  moisture_law.cpp
   names.cpp
   named_scenes.cpp
   phase_runner.cpp
