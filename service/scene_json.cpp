@@ -419,125 +419,155 @@ MoistureInput read_laws_and_numerics(ObjectReader& r, sim::SceneDef& s,
 
 }  // namespace
 
+namespace {
+
+void read_run_materials(ObjectReader& r, sim::SceneDef& s) {
+  if (!r.has("materials"))
+    return;
+  const json& arr = array_field(r, "materials");
+  if (arr.empty())
+    throw InputError("materials", "must list at least one material");
+  s.materials.clear();
+  for (std::size_t k = 0; k < arr.size(); ++k)
+    s.materials.push_back(parse_material(arr[k], "materials[" + std::to_string(k) + "]"));
+}
+
+void read_run_container(ObjectReader& r, sim::SceneDef& s) {
+  const long long last_material = static_cast<long long>(s.materials.size()) - 1;
+  if (!r.has("container")) {
+    if (s.materials.size() < 2)
+      s.container.material = 0;
+    return;
+  }
+  ObjectReader c(r.raw("container"), "container");
+  s.container.has_floor = c.boolean("floor", true);
+  s.container.floor_z_m = c.number("floor_z_m", 0.0, -1e3, 1e3, "in [-1000, 1000] m");
+  s.container.has_cylinder = c.boolean("cylinder", true);
+  s.container.cylinder_radius_m =
+      c.positive("cylinder_radius_m", s.container.cylinder_radius_m, 100.0, "in (0, 100] m");
+  s.container.center_x_m = c.number("center_x_m", 0.0, -1e3, 1e3, "in [-1000, 1000] m");
+  s.container.center_y_m = c.number("center_y_m", 0.0, -1e3, 1e3, "in [-1000, 1000] m");
+  s.container.material = static_cast<std::uint32_t>(
+      c.integer("material", std::min<long long>(1, last_material), 0, last_material));
+  c.finish();
+}
+
+sim::ParticleDef read_particle(const json& j, const std::string& path, long long last_material) {
+  ObjectReader p(j, path);
+  sim::ParticleDef d;
+  if (!p.has("position_m"))
+    throw InputError(p.field("position_m"), "is required");
+  if (!p.has("radius_m"))
+    throw InputError(p.field("radius_m"), "is required");
+  d.position_m = p.vec3("position_m", {}, 1e3);
+  d.radius_m = p.positive("radius_m", 0.0, 1.0, "in (0, 1] m");
+  d.velocity_m_per_s = p.vec3("velocity_m_per_s", {}, 1e3);
+  d.angular_velocity_rad_per_s = p.vec3("angular_velocity_rad_per_s", {}, 1e6);
+  d.material = static_cast<std::uint32_t>(p.integer("material", 0, 0, last_material));
+  p.finish();
+  return d;
+}
+
+void read_run_particle_list(ObjectReader& r, sim::SceneDef& s) {
+  const long long last_material = static_cast<long long>(s.materials.size()) - 1;
+  const json& arr = array_field(r, "particles");
+  if (arr.empty())
+    throw InputError("particles", "must hold at least one particle");
+  if (arr.size() > 10'000'000)
+    throw InputError("particles", "at most 10,000,000 particles");
+  for (std::size_t k = 0; k < arr.size(); ++k)
+    s.particles.push_back(
+        read_particle(arr[k], "particles[" + std::to_string(k) + "]", last_material));
+}
+
+void read_run_generate(ObjectReader& r, sim::SceneDef& s) {
+  ObjectReader g(r.raw("generate"), "generate");
+  sim::GenerateDef gen;
+  gen.classes = parse_mixture(g, s.materials.size());
+  gen.count = static_cast<std::uint32_t>(g.integer("count", 1000, 1, 2'000'000));
+  gen.solid_fraction = g.positive("solid_fraction", gen.solid_fraction, 0.5, "in (0, 0.5]");
+  gen.z_bottom_m = g.number("z_bottom_m", s.container.floor_z_m, -1e3, 1e3, "in [-1000, 1000] m");
+  g.finish();
+  if (!s.container.has_cylinder) {
+    throw InputError("generate", "needs a container with a cylinder to fill");
+  }
+  gen.cylinder_radius_m = s.container.cylinder_radius_m;
+  gen.center_x_m = s.container.center_x_m;
+  gen.center_y_m = s.container.center_y_m;
+  std::mt19937_64 rng(s.seed);
+  try {
+    s.particles = sim::generate_in_cylinder(gen, rng).particles;
+  } catch (const std::invalid_argument& e) {
+    throw InputError("generate", e.what());
+  }
+}
+
+void read_run_bodies(ObjectReader& r, sim::SceneDef& s) {
+  if (!r.has("bodies"))
+    return;
+  const json& arr = array_field(r, "bodies");
+  for (std::size_t k = 0; k < arr.size(); ++k)
+    s.bodies.push_back(parse_body(arr[k], "bodies[" + std::to_string(k) + "]", s.materials.size()));
+}
+
+// Model I in a plain run: the bridges are sized for the particles as given.
+void size_run_bridges([[maybe_unused]] const MoistureInput& moisture,
+                      [[maybe_unused]] sim::SceneDef& s) {
+#ifndef WETBASE_DRY_ONLY
+  if (!moisture.bridge || s.particles.empty() || s.materials.empty())
+    return;
+  std::vector<sim::Vec3> x;
+  std::vector<double> radii, masses;
+  for (const sim::ParticleDef& p : s.particles) {
+    if (p.material >= s.materials.size())
+      break;  // reported by validate_scene below
+    x.push_back(p.position_m);
+    radii.push_back(p.radius_m);
+    masses.push_back(s.materials[p.material].density_kg_per_m3 * 4.0 / 3.0 * std::numbers::pi *
+                     p.radius_m * p.radius_m * p.radius_m);
+  }
+  sim::BridgeDistribution d;
+  try {
+    s.moisture = sim::liquid_bridge_law(*moisture.bridge, x, radii, masses, d);
+  } catch (const std::exception& e) {
+    throw InputError("moisture.moisture_pct", e.what());
+  }
+#endif
+}
+
+void read_run_health(ObjectReader& r, sim::SceneDef& s) {
+  if (!r.has("health"))
+    return;
+  ObjectReader h(r.raw("health"), "health");
+  s.health.check_interval_steps =
+      static_cast<std::uint32_t>(h.integer("check_interval_steps", 100, 1, 1'000'000));
+  s.health.max_overlap_fraction =
+      h.positive("max_overlap_fraction", s.health.max_overlap_fraction, 1.0, "in (0, 1]");
+  s.health.max_speed_m_per_s =
+      h.positive("max_speed_m_per_s", s.health.max_speed_m_per_s, 1e4, "in (0, 10000] m/s");
+  h.finish();
+}
+
+}  // namespace
+
 RunSpec parse_run_spec(const json& doc) {
   ObjectReader r(doc, "");
   RunSpec spec;
   sim::SceneDef& s = spec.scene;
-
-  if (r.has("materials")) {
-    const json& arr = array_field(r, "materials");
-    if (arr.empty())
-      throw InputError("materials", "must list at least one material");
-    s.materials.clear();
-    for (std::size_t k = 0; k < arr.size(); ++k) {
-      s.materials.push_back(parse_material(arr[k], "materials[" + std::to_string(k) + "]"));
-    }
-  }
-  const std::size_t materials = s.materials.size();
-  const long long last_material = static_cast<long long>(materials) - 1;
-
-  if (r.has("container")) {
-    ObjectReader c(r.raw("container"), "container");
-    s.container.has_floor = c.boolean("floor", true);
-    s.container.floor_z_m = c.number("floor_z_m", 0.0, -1e3, 1e3, "in [-1000, 1000] m");
-    s.container.has_cylinder = c.boolean("cylinder", true);
-    s.container.cylinder_radius_m =
-        c.positive("cylinder_radius_m", s.container.cylinder_radius_m, 100.0, "in (0, 100] m");
-    s.container.center_x_m = c.number("center_x_m", 0.0, -1e3, 1e3, "in [-1000, 1000] m");
-    s.container.center_y_m = c.number("center_y_m", 0.0, -1e3, 1e3, "in [-1000, 1000] m");
-    s.container.material = static_cast<std::uint32_t>(
-        c.integer("material", std::min<long long>(1, last_material), 0, last_material));
-    c.finish();
-  } else if (materials < 2) {
-    s.container.material = 0;
-  }
-
+  read_run_materials(r, s);
+  read_run_container(r, s);
   s.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, 9007199254740991LL));
   if (r.has("particles") == r.has("generate")) {
     throw InputError("particles",
                      "give exactly one of \"particles\" (explicit list) or \"generate\"");
   }
-  if (r.has("particles")) {
-    const json& arr = array_field(r, "particles");
-    if (arr.empty())
-      throw InputError("particles", "must hold at least one particle");
-    if (arr.size() > 10'000'000)
-      throw InputError("particles", "at most 10,000,000 particles");
-    for (std::size_t k = 0; k < arr.size(); ++k) {
-      ObjectReader p(arr[k], "particles[" + std::to_string(k) + "]");
-      sim::ParticleDef d;
-      if (!p.has("position_m"))
-        throw InputError(p.field("position_m"), "is required");
-      if (!p.has("radius_m"))
-        throw InputError(p.field("radius_m"), "is required");
-      d.position_m = p.vec3("position_m", {}, 1e3);
-      d.radius_m = p.positive("radius_m", 0.0, 1.0, "in (0, 1] m");
-      d.velocity_m_per_s = p.vec3("velocity_m_per_s", {}, 1e3);
-      d.angular_velocity_rad_per_s = p.vec3("angular_velocity_rad_per_s", {}, 1e6);
-      d.material = static_cast<std::uint32_t>(p.integer("material", 0, 0, last_material));
-      p.finish();
-      s.particles.push_back(d);
-    }
-  } else {
-    ObjectReader g(r.raw("generate"), "generate");
-    sim::GenerateDef gen;
-    gen.classes = parse_mixture(g, materials);
-    gen.count = static_cast<std::uint32_t>(g.integer("count", 1000, 1, 2'000'000));
-    gen.solid_fraction = g.positive("solid_fraction", gen.solid_fraction, 0.5, "in (0, 0.5]");
-    gen.z_bottom_m = g.number("z_bottom_m", s.container.floor_z_m, -1e3, 1e3, "in [-1000, 1000] m");
-    g.finish();
-    if (!s.container.has_cylinder) {
-      throw InputError("generate", "needs a container with a cylinder to fill");
-    }
-    gen.cylinder_radius_m = s.container.cylinder_radius_m;
-    gen.center_x_m = s.container.center_x_m;
-    gen.center_y_m = s.container.center_y_m;
-    std::mt19937_64 rng(s.seed);
-    try {
-      s.particles = sim::generate_in_cylinder(gen, rng).particles;
-    } catch (const std::invalid_argument& e) {
-      throw InputError("generate", e.what());
-    }
-  }
-
-  if (r.has("bodies")) {
-    const json& arr = array_field(r, "bodies");
-    for (std::size_t k = 0; k < arr.size(); ++k) {
-      s.bodies.push_back(parse_body(arr[k], "bodies[" + std::to_string(k) + "]", materials));
-    }
-  }
-  const MoistureInput moisture = read_laws_and_numerics(r, s, std::nullopt);
-#ifndef WETBASE_DRY_ONLY
-  if (moisture.bridge && !s.particles.empty() && !s.materials.empty()) {
-    // Model I in a plain run: the bridges are sized for the particles as given.
-    std::vector<sim::Vec3> x;
-    std::vector<double> radii, masses;
-    for (const sim::ParticleDef& p : s.particles) {
-      if (p.material >= s.materials.size())
-        break;  // reported by validate_scene below
-      x.push_back(p.position_m);
-      radii.push_back(p.radius_m);
-      masses.push_back(s.materials[p.material].density_kg_per_m3 * 4.0 / 3.0 * std::numbers::pi *
-                       p.radius_m * p.radius_m * p.radius_m);
-    }
-    sim::BridgeDistribution d;
-    try {
-      s.moisture = sim::liquid_bridge_law(*moisture.bridge, x, radii, masses, d);
-    } catch (const std::exception& e) {
-      throw InputError("moisture.moisture_pct", e.what());
-    }
-  }
-#endif
-  if (r.has("health")) {
-    ObjectReader h(r.raw("health"), "health");
-    s.health.check_interval_steps =
-        static_cast<std::uint32_t>(h.integer("check_interval_steps", 100, 1, 1'000'000));
-    s.health.max_overlap_fraction =
-        h.positive("max_overlap_fraction", s.health.max_overlap_fraction, 1.0, "in (0, 1]");
-    s.health.max_speed_m_per_s =
-        h.positive("max_speed_m_per_s", s.health.max_speed_m_per_s, 1e4, "in (0, 10000] m/s");
-    h.finish();
-  }
+  if (r.has("particles"))
+    read_run_particle_list(r, s);
+  else
+    read_run_generate(r, s);
+  read_run_bodies(r, s);
+  size_run_bridges(read_laws_and_numerics(r, s, std::nullopt), s);
+  read_run_health(r, s);
   spec.duration_s = r.number("duration_s", 0.0, 0.0, 1e4, "in [0, 10000] s");
   if (r.has("output")) {
     ObjectReader o(r.raw("output"), "output");
@@ -586,6 +616,7 @@ struct NumberBinding {
   double* value;
   double lo, hi;
   const char* range;
+  bool lwd_only = false;  // the lid's: the DCP's compaction load is its surcharge
 };
 struct IntBinding {
   const char* key;
@@ -601,6 +632,7 @@ struct Section {
   std::vector<NumberBinding> numbers;
   std::vector<IntBinding> ints;
   std::vector<FlagBinding> flags;
+  std::optional<sim::TestKind> only_for = std::nullopt;  // an instrument's section
 };
 
 std::vector<Section> procedure_sections(sim::ProcedureDef& d) {
@@ -626,8 +658,8 @@ std::vector<Section> procedure_sections(sim::ProcedureDef& d) {
        {},
        {}},
       {"compaction",
-       {{"mass_kg", &c.mass_kg, 1e-3, 1e4, "in [0.001, 10000] kg"},
-        {"thickness_m", &c.thickness_m, 1e-3, 10.0, "in [0.001, 10] m"},
+       {{"mass_kg", &c.mass_kg, 1e-3, 1e4, "in [0.001, 10000] kg", true},
+        {"thickness_m", &c.thickness_m, 1e-3, 10.0, "in [0.001, 10] m", true},
         {"lift_height_m", &c.lift_height_m, 0.0, 1.0, "in [0, 1] m"},
         {"impact_cap_s", &c.impact_cap_s, 1e-3, 100.0, "in [0.001, 100] s"},
         {"impact_min_s", &c.impact_min_s, 0.0, 100.0, "in [0, 100] s"},
@@ -652,7 +684,8 @@ std::vector<Section> procedure_sections(sim::ProcedureDef& d) {
        {{"seating_cycles", &l.seating_cycles, 0, 20},
         {"min_measured_cycles", &l.min_measured_cycles, 1, 100},
         {"max_measured_cycles", &l.max_measured_cycles, 1, 100}},
-       {{"cycle_ends_when_settled", &l.cycle_ends_when_settled}}},
+       {{"cycle_ends_when_settled", &l.cycle_ends_when_settled}},
+       sim::TestKind::kLwd},
       {"dcp",
        {{"surcharge_depth_m", &p.surcharge_depth_m, 0.0, 10.0, "in [0, 10] m"},
         {"surcharge_solid_fraction", &p.surcharge_solid_fraction, 0.01, 1.0, "in [0.01, 1]"},
@@ -667,21 +700,17 @@ std::vector<Section> procedure_sections(sim::ProcedureDef& d) {
         {"blow_min_s", &p.blow_min_s, 0.0, 100.0, "in [0, 100] s"},
         {"boundary_diameters", &p.boundary_diameters, 0.0, 100.0, "in [0, 100]"}},
        {{"blows", &p.blows, 1, 100}},
-       {}},
+       {},
+       sim::TestKind::kDcp},
   };
   // Each test reads only its own instrument, and the DCP's compaction load is its surcharge
   // (dcp.surcharge_*), so the lid's mass and thickness are not DCP fields: given, they are
   // refused as unknown instead of being silently ignored.
-  const bool lwd = d.kind == sim::TestKind::kLwd;
   std::erase_if(sections,
-                [&](const Section& sec) { return std::string(sec.name) == (lwd ? "dcp" : "lwd"); });
-  if (!lwd) {
-    for (Section& sec : sections) {
-      if (std::string(sec.name) == "compaction")
-        std::erase_if(sec.numbers, [](const NumberBinding& b) {
-          return std::string(b.key) == "mass_kg" || std::string(b.key) == "thickness_m";
-        });
-    }
+                [&](const Section& sec) { return sec.only_for && *sec.only_for != d.kind; });
+  if (d.kind != sim::TestKind::kLwd) {
+    for (Section& sec : sections)
+      std::erase_if(sec.numbers, [](const NumberBinding& b) { return b.lwd_only; });
   }
   return sections;
 }
@@ -708,6 +737,110 @@ json write_section(const Section& sec) {
 
 }  // namespace
 
+namespace {
+
+// The preset the procedure scene starts from: procedure.preset, else the default.
+std::string procedure_preset_name(ObjectReader& r, const std::string& default_preset,
+                                  const json*& procedure) {
+  std::string preset = default_preset;
+  procedure = nullptr;
+  if (!r.has("procedure"))
+    return preset;
+  procedure = &r.raw("procedure");
+  if (!procedure->is_object())
+    throw InputError("procedure", "must be an object");
+  if (procedure->contains("preset")) {
+    const json& p = procedure->at("preset");
+    if (!p.is_string())
+      throw InputError("procedure.preset", "must be \"quick\" or \"report\"");
+    preset = p.get<std::string>();
+  }
+  return preset;
+}
+
+void read_procedure_materials(ObjectReader& r, sim::SceneDef& s) {
+  if (r.has("materials")) {
+    const json& arr = array_field(r, "materials");
+    if (arr.size() < 2)
+      throw InputError("materials", "must list at least 2 (0: particles, 1: steel parts)");
+    s.materials.clear();
+    for (std::size_t k = 0; k < arr.size(); ++k)
+      s.materials.push_back(parse_material(arr[k], "materials[" + std::to_string(k) + "]"));
+  }
+}
+
+void read_procedure_generate(ObjectReader& r, sim::ProcedureDef& def) {
+  if (!r.has("generate"))
+    return;
+  ObjectReader g(r.raw("generate"), "generate");
+  if (g.has("mixture") || g.has("classes")) {
+    def.specimen.mixture = parse_mixture(g, def.laws.materials.size());
+    def.specimen.mixture_name = g.has("mixture") ? g.text("mixture", "") : "custom";
+  }
+  if (g.has("count") && g.has("fill_height_m"))
+    throw InputError("generate.fill_height_m", "give either count or fill_height_m, not both");
+  def.specimen.particle_count =
+      static_cast<std::uint32_t>(g.integer("count", def.specimen.particle_count, 10, 2'000'000));
+  if (g.has("fill_height_m")) {
+    // A fill target: as many particles as fill the cylinder to that height at the report's
+    // typical settled solid fraction, 0.6 (section 4.2.2: 0.61-0.66 after compaction).
+    const double fill = g.positive("fill_height_m", 0.1, 10.0, "in (0, 10] m");
+    def.specimen.particle_count = sim::particle_count_for_fill(
+        def.specimen.mixture, def.specimen.cylinder_radius_m, fill, 0.6);
+    if (def.specimen.particle_count < 10 || def.specimen.particle_count > 2'000'000) {
+      throw InputError("generate.fill_height_m", "gives " +
+                                                     std::to_string(def.specimen.particle_count) +
+                                                     " particles; allowed 10 to 2,000,000");
+    }
+  }
+  def.specimen.start_solid_fraction =
+      g.positive("solid_fraction", def.specimen.start_solid_fraction, 0.5, "in (0, 0.5]");
+  g.finish();
+}
+
+// Share of the fines (material below 4.75 mm) passing 2.0, 0.425 and 0.075 mm, for the fine
+// grading number of eq 1.
+void read_fines_passing(ObjectReader& p, sim::SpecimenDef& specimen) {
+  if (!p.has("fines_passing_fraction"))
+    return;
+  const json& f = p.raw("fines_passing_fraction");
+  const char* what = "must be 3 numbers in [0, 1], not increasing (2.0, 0.425, 0.075 mm)";
+  if (!f.is_array() || f.size() != 3)
+    throw InputError("procedure.fines_passing_fraction", what);
+  double previous = 1.0;
+  for (std::size_t k = 0; k < 3; ++k) {
+    if (!f[k].is_number() || !(f[k].get<double>() >= 0.0) || f[k].get<double>() > previous)
+      throw InputError("procedure.fines_passing_fraction[" + std::to_string(k) + "]", what);
+    previous = specimen.fines_passing_fraction[k] = f[k].get<double>();
+  }
+}
+
+// The "procedure" object: the preset's settings that the scene changes.
+void read_procedure_object(const json& procedure, const std::string& preset, sim::TestKind kind,
+                           sim::ProcedureDef& def) {
+  ObjectReader p(procedure, "procedure");
+  p.text("preset", preset);
+  def.specimen.mixture_name = p.text("mixture_name", def.specimen.mixture_name);
+  read_fines_passing(p, def.specimen);
+  const std::string test = p.text("test", sim::test_name(kind));
+  if (test != sim::test_name(kind)) {
+    throw InputError("procedure.test",
+                     "is \"" + test + "\" but this command runs " + sim::test_name(kind));
+  }
+  for (Section& sec : procedure_sections(def)) {
+    if (sec.name[0] == '\0') {
+      read_section(p, sec);
+    } else if (p.has(sec.name)) {
+      ObjectReader sub(p.raw(sec.name), std::string("procedure.") + sec.name);
+      read_section(sub, sec);
+      sub.finish();
+    }
+  }
+  p.finish();
+}
+
+}  // namespace
+
 sim::ProcedureDef parse_procedure_spec(const json& doc, sim::TestKind kind,
                                        const std::string& default_preset) {
   ObjectReader r(doc, "");
@@ -718,19 +851,8 @@ sim::ProcedureDef parse_procedure_spec(const json& doc, sim::TestKind kind,
                        "particles, places its own bodies and ends by its phases)");
     }
   }
-  std::string preset = default_preset;
   const json* procedure = nullptr;
-  if (r.has("procedure")) {
-    procedure = &r.raw("procedure");
-    if (!procedure->is_object())
-      throw InputError("procedure", "must be an object");
-    if (procedure->contains("preset")) {
-      const json& p = procedure->at("preset");
-      if (!p.is_string())
-        throw InputError("procedure.preset", "must be \"quick\" or \"report\"");
-      preset = p.get<std::string>();
-    }
-  }
+  const std::string preset = procedure_preset_name(r, default_preset, procedure);
   sim::ProcedureDef def;
   try {
     def = sim::procedure_preset(kind, preset);
@@ -738,14 +860,7 @@ sim::ProcedureDef parse_procedure_spec(const json& doc, sim::TestKind kind,
     throw InputError("procedure.preset", e.what() + std::string("preset: ").size());
   }
   sim::SceneDef& s = def.laws;
-  if (r.has("materials")) {
-    const json& arr = array_field(r, "materials");
-    if (arr.size() < 2)
-      throw InputError("materials", "must list at least 2 (0: particles, 1: steel parts)");
-    s.materials.clear();
-    for (std::size_t k = 0; k < arr.size(); ++k)
-      s.materials.push_back(parse_material(arr[k], "materials[" + std::to_string(k) + "]"));
-  }
+  read_procedure_materials(r, s);
   if (r.has("container")) {
     ObjectReader c(r.raw("container"), "container");
     def.specimen.cylinder_radius_m =
@@ -754,71 +869,14 @@ sim::ProcedureDef parse_procedure_spec(const json& doc, sim::TestKind kind,
   }
   def.specimen.seed = static_cast<std::uint64_t>(
       r.integer("seed", static_cast<long long>(def.specimen.seed), 0, 9007199254740991LL));
-  if (r.has("generate")) {
-    ObjectReader g(r.raw("generate"), "generate");
-    if (g.has("mixture") || g.has("classes")) {
-      def.specimen.mixture = parse_mixture(g, s.materials.size());
-      def.specimen.mixture_name = g.has("mixture") ? g.text("mixture", "") : "custom";
-    }
-    if (g.has("count") && g.has("fill_height_m"))
-      throw InputError("generate.fill_height_m", "give either count or fill_height_m, not both");
-    def.specimen.particle_count =
-        static_cast<std::uint32_t>(g.integer("count", def.specimen.particle_count, 10, 2'000'000));
-    if (g.has("fill_height_m")) {
-      // A fill target: as many particles as fill the cylinder to that height at the report's
-      // typical settled solid fraction, 0.6 (section 4.2.2: 0.61-0.66 after compaction).
-      const double fill = g.positive("fill_height_m", 0.1, 10.0, "in (0, 10] m");
-      def.specimen.particle_count = sim::particle_count_for_fill(
-          def.specimen.mixture, def.specimen.cylinder_radius_m, fill, 0.6);
-      if (def.specimen.particle_count < 10 || def.specimen.particle_count > 2'000'000) {
-        throw InputError("generate.fill_height_m", "gives " +
-                                                       std::to_string(def.specimen.particle_count) +
-                                                       " particles; allowed 10 to 2,000,000");
-      }
-    }
-    def.specimen.start_solid_fraction =
-        g.positive("solid_fraction", def.specimen.start_solid_fraction, 0.5, "in (0, 0.5]");
-    g.finish();
-  }
+  read_procedure_generate(r, def);
   const MoistureInput moisture = read_laws_and_numerics(r, s, kind);
   def.moisture_model = moisture.model;
   def.friction_from_moisture = moisture.friction.has_value();
   def.liquid_bridge = moisture.bridge;
   def.moisture_inputs = moisture.inputs.dump();
-  if (procedure) {
-    ObjectReader p(*procedure, "procedure");
-    p.text("preset", preset);
-    def.specimen.mixture_name = p.text("mixture_name", def.specimen.mixture_name);
-    if (p.has("fines_passing_fraction")) {
-      // Share of the fines (material below 4.75 mm) passing 2.0, 0.425 and 0.075 mm, for the
-      // fine grading number of eq 1.
-      const json& f = p.raw("fines_passing_fraction");
-      const char* what = "must be 3 numbers in [0, 1], not increasing (2.0, 0.425, 0.075 mm)";
-      if (!f.is_array() || f.size() != 3)
-        throw InputError("procedure.fines_passing_fraction", what);
-      double previous = 1.0;
-      for (std::size_t k = 0; k < 3; ++k) {
-        if (!f[k].is_number() || !(f[k].get<double>() >= 0.0) || f[k].get<double>() > previous)
-          throw InputError("procedure.fines_passing_fraction[" + std::to_string(k) + "]", what);
-        previous = def.specimen.fines_passing_fraction[k] = f[k].get<double>();
-      }
-    }
-    const std::string test = p.text("test", sim::test_name(kind));
-    if (test != sim::test_name(kind)) {
-      throw InputError("procedure.test",
-                       "is \"" + test + "\" but this command runs " + sim::test_name(kind));
-    }
-    for (Section& sec : procedure_sections(def)) {
-      if (sec.name[0] == '\0') {
-        read_section(p, sec);
-      } else if (p.has(sec.name)) {
-        ObjectReader sub(p.raw(sec.name), std::string("procedure.") + sec.name);
-        read_section(sub, sec);
-        sub.finish();
-      }
-    }
-    p.finish();
-  }
+  if (procedure)
+    read_procedure_object(*procedure, preset, kind, def);
   r.finish();
   try {
     sim::validate_procedure(def);

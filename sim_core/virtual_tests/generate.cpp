@@ -8,14 +8,18 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "sim_core/virtual_tests/names.hpp"
+
 namespace wetbase::sim {
 
 std::vector<SizeClass> class5_mixture() {
-  return {{0.15, 0.011, 0.1, 0}, {0.46, 0.0065, 0.1, 0}, {0.39, 0.0035, 0.1, 0}};
+  return {{0.15, 0.011, 0.1, kGraniteMaterial},
+          {0.46, 0.0065, 0.1, kGraniteMaterial},
+          {0.39, 0.0035, 0.1, kGraniteMaterial}};
 }
 
 std::vector<SizeClass> mono10_mixture() {
-  return {{1.0, 0.005, 0.1, 0}};
+  return {{1.0, 0.005, 0.1, kGraniteMaterial}};
 }
 
 std::vector<SizeClass> named_mixture(const std::string& name) {
@@ -23,11 +27,11 @@ std::vector<SizeClass> named_mixture(const std::string& name) {
   const auto three = [](double f22, double f13, double f7) {
     std::vector<SizeClass> m;
     if (f22 > 0)
-      m.push_back({f22, 0.011, 0.1, 0});
+      m.push_back({f22, 0.011, 0.1, kGraniteMaterial});
     if (f13 > 0)
-      m.push_back({f13, 0.0065, 0.1, 0});
+      m.push_back({f13, 0.0065, 0.1, kGraniteMaterial});
     if (f7 > 0)
-      m.push_back({f7, 0.0035, 0.1, 0});
+      m.push_back({f7, 0.0035, 0.1, kGraniteMaterial});
     return m;
   };
   if (name == "class5")

@@ -40,7 +40,7 @@ ProcedureDef procedure_preset(TestKind kind, Preset preset) {
     // (130 mm cylinder, 100 mm plate), the LWD stress and plate mass per area of the report,
     // compact loose start, and phases that end when settled.
     def.specimen.mixture_name = "mono20";
-    def.specimen.mixture = {{1.0, 0.010, 0.1, 0}};
+    def.specimen.mixture = {{1.0, 0.010, 0.1, kGraniteMaterial}};
     def.specimen.start_solid_fraction = 0.3;
     if (kind == TestKind::kLwd) {
       def.specimen.cylinder_radius_m = 0.065;
