@@ -17,7 +17,7 @@ namespace {
 // cylinder, short caps, one seating and two measured cycles (LWD), two blows (DCP).
 ProcedureDef tiny_procedure(TestKind kind) {
   ProcedureDef d = procedure_preset(kind, "quick");
-  d.specimen.mixture = {{1.0, 0.012, 0.1, 0}};
+  d.specimen.mixture = {{1.0, 0.012, 0.1, kGraniteMaterial}};
   d.specimen.mixture_name = "mono24";
   d.specimen.particle_count = 40;
   d.specimen.cylinder_radius_m = 0.05;
@@ -466,4 +466,47 @@ TEST_CASE(
   CHECK(resumed.phases[0].wall_s >= kept.phase.wall_s);
   CHECK(kept.wall_s > 0.0);
   CHECK(resumed.wall_s >= kept.wall_s);
+}
+
+TEST_CASE("The virtual tests' names parse back to their enums", "[procedures]") {
+  // The saved stage numbers of both tests (progress.json's "stage"), drop = -1.
+  CHECK(stage_number(TestKind::kLwd, Stage::kDrop) == -1);
+  CHECK(stage_number(TestKind::kLwd, Stage::kLoadCycles) == 3);
+  CHECK(stage_number(TestKind::kDcp, Stage::kBlows) == 2);
+  CHECK(stage_number(TestKind::kLwd, Stage::kDone) == 5);
+  CHECK(stage_number(TestKind::kDcp, Stage::kDone) == 4);
+  for (const TestKind kind : {TestKind::kLwd, TestKind::kDcp}) {
+    for (int n = -1; n <= (kind == TestKind::kLwd ? 5 : 4); ++n)
+      CHECK(stage_number(kind, stage_from_number(kind, n)) == n);
+  }
+  CHECK_THROWS(stage_from_number(TestKind::kDcp, 5));
+  CHECK_THROWS(stage_number(TestKind::kDcp, Stage::kLidRemoval));
+  // Phase ends as result files print them.
+  CHECK(ended_text(PhaseEnd::kCap, SeriesEnd::kDeflectionConverged) == "cap, deflection converged");
+  PhaseEnd end = PhaseEnd::kCap;
+  SeriesEnd series = SeriesEnd::kNone;
+  parse_ended_text("settled, compaction converged", end, series);
+  CHECK(end == PhaseEnd::kSettled);
+  CHECK(series == SeriesEnd::kCompactionConverged);
+  CHECK_THROWS(parse_ended_text("settled, converged", end, series));
+  // Phase names.
+  CHECK(phase_kind_of_name("hold 12") == PhaseKind::kHold);
+  CHECK(phase_kind_of_name("load cycle 3") == PhaseKind::kLoadCycle);
+  CHECK(phase_kind_of_name("moisture on (liquid-bridge)") == PhaseKind::kMoistureOn);
+  CHECK(phase_kind_of_name("settle after lid removal") == PhaseKind::kLidRemoval);
+  CHECK_THROWS(phase_kind_of_name("holdover"));
+  CHECK_THROWS(phase_kind_of_name("hold "));
+  // Presets, models and checkpoint files.
+  CHECK(parse_preset("standard") == Preset::kStandard);
+  CHECK_FALSE(parse_preset("custom").has_value());
+  CHECK(std::string(preset_name(Preset::kCustom)) == "custom");
+  for (const char* m : {"none", "exponential", "suction", "hybrid", "composition", "liquid-bridge"})
+    CHECK(std::string(moisture_model_name(*parse_moisture_model(m))) == m);
+  CHECK_FALSE(parse_moisture_model("wet").has_value());
+  CHECK(next_checkpoint_slot(CheckpointSlot::kNone) == CheckpointSlot::kA);
+  CHECK(next_checkpoint_slot(CheckpointSlot::kA) == CheckpointSlot::kB);
+  CHECK(next_checkpoint_slot(CheckpointSlot::kB) == CheckpointSlot::kA);
+  CHECK(parse_checkpoint_file_name("state-b.ckpt") == CheckpointSlot::kB);
+  CHECK(parse_checkpoint_file_name("") == CheckpointSlot::kNone);
+  CHECK_THROWS(parse_checkpoint_file_name("state-c.ckpt"));
 }
