@@ -104,11 +104,8 @@ long long parse_count(const std::string& option, const std::string& text, long l
 }
 
 void check_preset_option(const std::string& text) {
-  try {
-    sim::procedure_preset(sim::TestKind::kLwd, text);
-  } catch (const std::invalid_argument&) {
+  if (!sim::parse_preset(text))
     throw InputError("--preset", "must be quick, standard or report (got '" + text + "')");
-  }
 }
 
 int input_error(const char* command, const std::exception& e, bool json_out, const char* usage) {

@@ -67,7 +67,7 @@ void print_study(const sim::AccuracyStudySpec& spec, const json& doc) {
   const char* value_name =
       spec.base.kind == sim::TestKind::kLwd ? "deflection_um" : "dpi_mm_per_blow";
   std::printf("accuracy study, %s (%s), reference %s\n", doc["test"].get<std::string>().c_str(),
-              spec.base.preset.c_str(), doc["reference"].get<std::string>().c_str());
+              sim::preset_name(spec.base.preset), doc["reference"].get<std::string>().c_str());
   for (const json& r : doc["settings"]) {
     const json& e = r["errors"][value_name];
     std::printf(

@@ -1,5 +1,6 @@
 #include "service/scene_json.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -10,7 +11,6 @@
 #include <type_traits>
 
 #include "sim_core/virtual_tests/generate.hpp"
-#include "calib/soil_water.hpp"
 #include "sim_core/world.hpp"
 
 namespace wetbase::service {
@@ -224,163 +224,150 @@ sim::BodyDef parse_body(const json& j, const std::string& path, std::size_t mate
   return b;
 }
 
-[[maybe_unused]] std::string gupta_larson_path() {
-  if (const char* p = std::getenv("WETBASE_GUPTA_LARSON_TABLE"); p && *p)
-    return p;
-  return WETBASE_DEFAULT_MOISTURE_TABLE;
+}  // namespace
+
+namespace {
+
+// The "moisture" object's fields of each model into MoistureInputs, with their ranges.
+void read_exponential(ObjectReader& r, MoistureInputs& in) {
+  in.max_force_N = r.number("max_force_N", 0.0, 0.0, 1e6, "in [0, 1e6] N");
+  // Absent or 0: the volume-averaged radius of the scene's particles (report Fig 106).
+  in.bulk_radius_m =
+      r.number("bulk_radius_m", 0.0, 0.0, 1.0, "in [0, 1] m (0: the volume-averaged radius)");
+  in.critical_half_separation_m =
+      r.number("critical_half_separation_m", 0.0, 0.0, 1.0, "in [0, 1] m");
+}
+
+// Model III ("hybrid") is the suction law with the sweep point's friction; it also takes the
+// physical inputs, mapped by the report's first-order translation.
+void read_suction(ObjectReader& r, MoistureInputs& in) {
+  const char* const kSuctionRange = "in [0, 100000] kPa";  // Tables 4-5 go to 250 kPa
+  if (r.has("suction_kPa"))
+    in.suction_kPa = r.number("suction_kPa", 0.0, 0.0, 1e5, kSuctionRange);
+  if (in.model != sim::MoistureModel::kHybrid)
+    return;
+  if (r.has("moisture_pct"))
+    in.moisture_pct = r.number("moisture_pct", 0.0, 0.0, 30.0, "in [0, 30] % of dry mass");
+  if (r.has("grading_number"))
+    in.grading_number = r.number("grading_number", 0.0, 1.0, 10.0, "in [1, 10]");
+}
+
+void read_composition(ObjectReader& r, MoistureInputs& in) {
+  if (!r.has("moisture_vol_pct"))
+    throw InputError("moisture.moisture_vol_pct", "is required: in (0, 100) %");
+  in.moisture_vol_pct = r.positive("moisture_vol_pct", 0.0, 100.0, "in (0, 100) %");
+  in.silt_pct = r.number("silt_pct", 0.0, 0.0, 100.0, "in [0, 100] %");
+  in.clay_pct = r.number("clay_pct", 0.0, 0.0, 100.0, "in [0, 100] %");
+  in.organic_matter_pct = r.number("organic_matter_pct", 0.0, 0.0, 100.0, "in [0, 100] %");
+  in.bulk_density_g_per_cm3 =
+      r.number("bulk_density_g_per_cm3", 1.6, 0.5, 2.65, "in [0.5, 2.65] g/cm^3");
+  in.dem_to_prototype_size_ratio = r.positive(
+      "dem_to_prototype_size_ratio", calib::kReportDemToPrototypeSizeRatio, 1e4, "in (0, 1e4]");
+  in.include_suspect_rows = r.boolean("include_suspect_rows", false);
+}
+
+void read_liquid_bridge(ObjectReader& r, MoistureInputs& in) {
+  if (!r.has("moisture_pct"))
+    throw InputError("moisture.moisture_pct", "is required: in (0, 30] % of the dry mass");
+  in.moisture_pct = r.positive("moisture_pct", 0.0, 30.0, "in (0, 30] % of the dry mass");
+  if (r.has("surface_tension_N_per_m"))
+    in.surface_tension_N_per_m =
+        r.number("surface_tension_N_per_m", 0.0, 0.0, 1e4, "in [0, 1e4] N/m (gamma* = 7.56)");
+  if (r.has("prototype_diameter_mm")) {
+    // Eq 13 from the prototype size and liquid (water by default).
+    in.prototype_diameter_mm = r.positive("prototype_diameter_mm", 1.0, 1e3, "in (0, 1000] mm");
+    in.dem_diameter_mm = r.positive("dem_diameter_mm", 10.0, 1e3, "in (0, 1000] mm");
+    in.liquid_surface_tension_N_per_m = r.positive(
+        "liquid_surface_tension_N_per_m", sim::kWaterSurfaceTensionNPerM, 1.0, "in (0, 1] N/m");
+  }
+  if (r.has("surface_tension_factor"))
+    in.surface_tension_factor =
+        r.number("surface_tension_factor", 1.0, 0.0, 1e3, "in [0, 1000] (multiples of gamma*)");
+  in.contact_angle_deg = r.number("contact_angle_deg", 0.0, 0.0, 50.0, "in [0, 50] degrees");
+}
+
+sim::MoistureModel read_model(ObjectReader& r) {
+  const std::string law = r.text("law", "none");
+  const std::optional<sim::MoistureModel> model = sim::parse_moisture_model(law);
+#ifndef WETBASE_DRY_ONLY
+  if (model)
+    return *model;
+  throw InputError("moisture.law",
+                   "must be one of none, exponential, suction, hybrid, composition, "
+                   "liquid-bridge (got \"" +
+                       law + "\")");
+#else
+  if (model == sim::MoistureModel::kNone)
+    return *model;
+  throw InputError("moisture.law", "must be none in this dry-only build (got \"" + law + "\")");
+#endif
+}
+
+json derived_json(const MoistureDerived& d) {
+  json out = json::object();
+  if (d.map)
+    out["map"] = *d.map;
+  if (d.friction)
+    out["friction"] = *d.friction;
+  if (d.suction_kPa)
+    out["suction_kPa"] = *d.suction_kPa;
+  if (d.prototype_suction_kPa)
+    out["prototype_suction_kPa"] = *d.prototype_suction_kPa;
+  if (d.sand_pct)
+    out["sand_pct"] = *d.sand_pct;
+  if (d.gupta_larson_rows_bar)
+    out["gupta_larson_rows_bar"] = {(*d.gupta_larson_rows_bar)[0], (*d.gupta_larson_rows_bar)[1]};
+  if (d.skipped_suspect_row)
+    out["skipped_suspect_row"] = *d.skipped_suspect_row;
+  if (d.gupta_larson_table)
+    out["gupta_larson_table"] = *d.gupta_larson_table;
+  if (d.surface_tension_N_per_m)
+    out["surface_tension_N_per_m"] = *d.surface_tension_N_per_m;
+  return out;
 }
 
 }  // namespace
 
-calib::Maps report_first_order_maps(sim::TestKind kind) {
-  // The report's printed maps: eqs 26 and 28 (LWD; inverses eqs 27 and 29), eqs 33 and 35 (DCP;
-  // inverses eqs 34 and 35). tests/calib/test_translation.cpp derives them from eqs 23-25, 30-32.
-  return kind == sim::TestKind::kLwd ? calib::Maps{2.67, 0.0683, 18.5, 0.0, 2.26}
-                                     : calib::Maps{3.61, 0.00977, 9.20, 131.0, 0.673};
-}
-
-MoistureInput parse_moisture_input(const json& j,
-                                   [[maybe_unused]] std::optional<sim::TestKind> kind) {
+MoistureInputs read_moisture_inputs(const json& j) {
   ObjectReader r(j, "moisture");
-  const std::string law = r.text("law", "none");
-  MoistureInput out;
-  out.model = law;
-  if (law == "none") {
-    out.law = sim::NoMoisture{};
-#ifndef WETBASE_DRY_ONLY
-  } else if (law == "exponential") {
-    sim::ExponentialMoisture e;
-    e.max_force_N = r.number("max_force_N", 0.0, 0.0, 1e6, "in [0, 1e6] N");
-    // Absent or 0: the volume-averaged radius of the scene's particles (report Fig 106).
-    e.bulk_radius_m =
-        r.number("bulk_radius_m", 0.0, 0.0, 1.0, "in [0, 1] m (0: the volume-averaged radius)");
-    e.critical_half_separation_m =
-        r.number("critical_half_separation_m", 0.0, 0.0, 1.0, "in [0, 1] m");
-    out.law = e;
-  } else if (law == "suction" || law == "hybrid") {
-    // Model III ("hybrid") is the suction law with the sweep point's friction; it also takes
-    // the physical inputs, mapped by the report's first-order translation.
-    sim::SuctionMoisture su;
-    const char* const kSuctionRange = "in [0, 100000] kPa";  // Tables 4-5 go to 250 kPa
-    if (law == "hybrid" && (r.has("moisture_pct") || r.has("grading_number"))) {
-      if (!kind)
-        throw InputError("moisture.law",
-                         "hybrid with moisture_pct or grading_number needs an "
-                         "lwd or dcp procedure (the maps differ per test)");
-      const calib::Maps maps = report_first_order_maps(*kind);
-      const bool lwd = *kind == sim::TestKind::kLwd;
-      out.derived["map"] = lwd ? "report first-order translation, eqs 27 and 29 (LWD)"
-                               : "report first-order translation, eqs 34 and 35 (DCP)";
-      if (r.has("moisture_pct") && r.has("suction_kPa"))
-        throw InputError("moisture.moisture_pct", "give either moisture_pct or suction_kPa");
-      if (r.has("moisture_pct")) {
-        const double w = r.number("moisture_pct", 0.0, 0.0, 30.0, "in [0, 30] % of dry mass");
-        try {
-          su.suction_Pa = 1e3 * maps.tau_kPa(w);
-        } catch (const std::domain_error& e) {
-          throw InputError("moisture.moisture_pct", e.what());
-        }
-      } else {
-        su.suction_Pa = 1e3 * r.number("suction_kPa", 0.0, 0.0, 1e5, kSuctionRange);
-      }
-      if (r.has("grading_number")) {
-        const double gn = r.number("grading_number", 0.0, 1.0, 10.0, "in [1, 10]");
-        try {
-          out.friction = maps.mu(gn);
-        } catch (const std::domain_error& e) {
-          throw InputError("moisture.grading_number", e.what());
-        }
-        if (!(*out.friction > 0.0 && *out.friction <= 2.0))
-          throw InputError("moisture.grading_number",
-                           "maps to a friction outside (0, 2]: " + std::to_string(*out.friction));
-        out.derived["friction"] = *out.friction;
-      }
-    } else {
-      su.suction_Pa = 1e3 * r.number("suction_kPa", 0.0, 0.0, 1e5, kSuctionRange);
-    }
-    out.derived["suction_kPa"] = su.suction_Pa / 1e3;
-    out.law = su;
-  } else if (law == "composition") {
-    // Model II: Gupta-Larson suction of the fine mixture, scaled to the DEM by eq 18.
-    calib::SoilComposition c;
-    if (!r.has("moisture_vol_pct"))
-      throw InputError("moisture.moisture_vol_pct", "is required: in (0, 100) %");
-    const double moisture = r.positive("moisture_vol_pct", 0.0, 100.0, "in (0, 100) %");
-    c.silt_pct = r.number("silt_pct", 0.0, 0.0, 100.0, "in [0, 100] %");
-    c.clay_pct = r.number("clay_pct", 0.0, 0.0, 100.0, "in [0, 100] %");
-    c.organic_matter_pct = r.number("organic_matter_pct", 0.0, 0.0, 100.0, "in [0, 100] %");
-    if (c.silt_pct + c.clay_pct > 100.0)
-      throw InputError("moisture.clay_pct", "silt_pct + clay_pct must be at most 100 %");
-    c.sand_pct = 100.0 - c.silt_pct - c.clay_pct;
-    c.bulk_density_g_per_cm3 =
-        r.number("bulk_density_g_per_cm3", 1.6, 0.5, 2.65, "in [0.5, 2.65] g/cm^3");
-    const double ratio = r.positive("dem_to_prototype_size_ratio",
-                                    calib::kReportDemToPrototypeSizeRatio, 1e4, "in (0, 1e4]");
-    const bool suspect = r.boolean("include_suspect_rows", false);
-    calib::SuctionEstimate est;
-    try {
-      est = calib::suction_from_moisture(calib::load_gupta_larson(gupta_larson_path()), c,
-                                       moisture / 100.0, suspect);
-    } catch (const std::invalid_argument& e) {
-      throw InputError("moisture.moisture_vol_pct", e.what());
-    } catch (const std::runtime_error& e) {
-      throw InputError("moisture.law", e.what());
-    }
-    sim::SuctionMoisture su;
-    su.suction_Pa = 1e3 * calib::dem_suction_kPa(est.suction_kPa, ratio);
-    out.derived = {{"prototype_suction_kPa", est.suction_kPa},
-                   {"suction_kPa", su.suction_Pa / 1e3},
-                   {"sand_pct", c.sand_pct},
-                   {"gupta_larson_rows_bar", {est.wetter_row_bar, est.drier_row_bar}},
-                   {"skipped_suspect_row", est.skipped_suspect_row},
-                   {"gupta_larson_table", gupta_larson_path()}};
-    out.law = su;
-  } else if (law == "liquid-bridge") {
-    // Model I: bridges sized from the particles as they lie once moisture is added.
-    sim::LiquidBridgeSpec b;
-    if (!r.has("moisture_pct"))
-      throw InputError("moisture.moisture_pct", "is required: in (0, 30] % of the dry mass");
-    b.moisture_fraction =
-        r.positive("moisture_pct", 0.0, 30.0, "in (0, 30] % of the dry mass") / 100.0;
-    const int ways = int(r.has("surface_tension_factor")) + int(r.has("surface_tension_N_per_m")) +
-                     int(r.has("prototype_diameter_mm"));
-    if (ways > 1)
-      throw InputError("moisture.surface_tension_factor",
-                       "give one of surface_tension_factor, surface_tension_N_per_m, "
-                       "prototype_diameter_mm");
-    if (r.has("surface_tension_N_per_m")) {
-      b.surface_tension_N_per_m =
-          r.number("surface_tension_N_per_m", 0.0, 0.0, 1e4, "in [0, 1e4] N/m (gamma* = 7.56)");
-    } else if (r.has("prototype_diameter_mm")) {
-      // Eq 13 from the prototype size and liquid (water by default).
-      const double proto = r.positive("prototype_diameter_mm", 1.0, 1e3, "in (0, 1000] mm");
-      const double dem = r.positive("dem_diameter_mm", 10.0, 1e3, "in (0, 1000] mm");
-      const double liquid = r.positive("liquid_surface_tension_N_per_m",
-                                       sim::kWaterSurfaceTensionNPerM, 1.0, "in (0, 1] N/m");
-      b.surface_tension_N_per_m = sim::scaled_surface_tension_N_per_m(liquid, dem, proto);
-    } else {
-      b.surface_tension_N_per_m =
-          sim::kReferenceSurfaceTensionNPerM *
-          r.number("surface_tension_factor", 1.0, 0.0, 1e3, "in [0, 1000] (multiples of gamma*)");
-    }
-    b.contact_angle_rad = r.number("contact_angle_deg", 0.0, 0.0, 50.0, "in [0, 50] degrees") *
-                          std::numbers::pi / 180.0;
-    out.derived["surface_tension_N_per_m"] = b.surface_tension_N_per_m;
-    out.bridge = b;
-    out.law = sim::NoMoisture{};
-#endif
-  } else {
-    throw InputError("moisture.law",
-#ifndef WETBASE_DRY_ONLY
-                     "must be one of none, exponential, suction, hybrid, composition, "
-                     "liquid-bridge (got \"" +
-#else
-                     "must be none in this dry-only build (got \"" +
-#endif
-                         law + "\")");
+  MoistureInputs in;
+  in.model = read_model(r);
+  switch (in.model) {
+    case sim::MoistureModel::kNone:
+      break;
+    case sim::MoistureModel::kExponential:
+      read_exponential(r, in);
+      break;
+    case sim::MoistureModel::kSuction:
+    case sim::MoistureModel::kHybrid:
+      read_suction(r, in);
+      break;
+    case sim::MoistureModel::kComposition:
+      read_composition(r, in);
+      break;
+    case sim::MoistureModel::kLiquidBridge:
+      read_liquid_bridge(r, in);
+      break;
   }
   r.finish();
+  return in;
+}
+
+MoistureInput parse_moisture_input(const json& j, std::optional<sim::TestKind> kind) {
+  const MoistureInputs in = read_moisture_inputs(j);
+  ResolvedMoisture resolved;
+  try {
+    resolved = resolve_moisture(in, kind);
+  } catch (const MoistureError& e) {
+    throw InputError("moisture." + e.field(), e.what());
+  }
+  MoistureInput out;
+  out.model = resolved.model;
+  out.law = resolved.law;
+  out.bridge = resolved.bridge;
+  out.friction = resolved.friction;
   out.inputs = j;
+  out.derived = derived_json(resolved.derived);
   return out;
 }
 
@@ -432,125 +419,155 @@ MoistureInput read_laws_and_numerics(ObjectReader& r, sim::SceneDef& s,
 
 }  // namespace
 
+namespace {
+
+void read_run_materials(ObjectReader& r, sim::SceneDef& s) {
+  if (!r.has("materials"))
+    return;
+  const json& arr = array_field(r, "materials");
+  if (arr.empty())
+    throw InputError("materials", "must list at least one material");
+  s.materials.clear();
+  for (std::size_t k = 0; k < arr.size(); ++k)
+    s.materials.push_back(parse_material(arr[k], "materials[" + std::to_string(k) + "]"));
+}
+
+void read_run_container(ObjectReader& r, sim::SceneDef& s) {
+  const long long last_material = static_cast<long long>(s.materials.size()) - 1;
+  if (!r.has("container")) {
+    if (s.materials.size() < 2)
+      s.container.material = 0;
+    return;
+  }
+  ObjectReader c(r.raw("container"), "container");
+  s.container.has_floor = c.boolean("floor", true);
+  s.container.floor_z_m = c.number("floor_z_m", 0.0, -1e3, 1e3, "in [-1000, 1000] m");
+  s.container.has_cylinder = c.boolean("cylinder", true);
+  s.container.cylinder_radius_m =
+      c.positive("cylinder_radius_m", s.container.cylinder_radius_m, 100.0, "in (0, 100] m");
+  s.container.center_x_m = c.number("center_x_m", 0.0, -1e3, 1e3, "in [-1000, 1000] m");
+  s.container.center_y_m = c.number("center_y_m", 0.0, -1e3, 1e3, "in [-1000, 1000] m");
+  s.container.material = static_cast<std::uint32_t>(
+      c.integer("material", std::min<long long>(1, last_material), 0, last_material));
+  c.finish();
+}
+
+sim::ParticleDef read_particle(const json& j, const std::string& path, long long last_material) {
+  ObjectReader p(j, path);
+  sim::ParticleDef d;
+  if (!p.has("position_m"))
+    throw InputError(p.field("position_m"), "is required");
+  if (!p.has("radius_m"))
+    throw InputError(p.field("radius_m"), "is required");
+  d.position_m = p.vec3("position_m", {}, 1e3);
+  d.radius_m = p.positive("radius_m", 0.0, 1.0, "in (0, 1] m");
+  d.velocity_m_per_s = p.vec3("velocity_m_per_s", {}, 1e3);
+  d.angular_velocity_rad_per_s = p.vec3("angular_velocity_rad_per_s", {}, 1e6);
+  d.material = static_cast<std::uint32_t>(p.integer("material", 0, 0, last_material));
+  p.finish();
+  return d;
+}
+
+void read_run_particle_list(ObjectReader& r, sim::SceneDef& s) {
+  const long long last_material = static_cast<long long>(s.materials.size()) - 1;
+  const json& arr = array_field(r, "particles");
+  if (arr.empty())
+    throw InputError("particles", "must hold at least one particle");
+  if (arr.size() > 10'000'000)
+    throw InputError("particles", "at most 10,000,000 particles");
+  for (std::size_t k = 0; k < arr.size(); ++k)
+    s.particles.push_back(
+        read_particle(arr[k], "particles[" + std::to_string(k) + "]", last_material));
+}
+
+void read_run_generate(ObjectReader& r, sim::SceneDef& s) {
+  ObjectReader g(r.raw("generate"), "generate");
+  sim::GenerateDef gen;
+  gen.classes = parse_mixture(g, s.materials.size());
+  gen.count = static_cast<std::uint32_t>(g.integer("count", 1000, 1, 2'000'000));
+  gen.solid_fraction = g.positive("solid_fraction", gen.solid_fraction, 0.5, "in (0, 0.5]");
+  gen.z_bottom_m = g.number("z_bottom_m", s.container.floor_z_m, -1e3, 1e3, "in [-1000, 1000] m");
+  g.finish();
+  if (!s.container.has_cylinder) {
+    throw InputError("generate", "needs a container with a cylinder to fill");
+  }
+  gen.cylinder_radius_m = s.container.cylinder_radius_m;
+  gen.center_x_m = s.container.center_x_m;
+  gen.center_y_m = s.container.center_y_m;
+  std::mt19937_64 rng(s.seed);
+  try {
+    s.particles = sim::generate_in_cylinder(gen, rng).particles;
+  } catch (const std::invalid_argument& e) {
+    throw InputError("generate", e.what());
+  }
+}
+
+void read_run_bodies(ObjectReader& r, sim::SceneDef& s) {
+  if (!r.has("bodies"))
+    return;
+  const json& arr = array_field(r, "bodies");
+  for (std::size_t k = 0; k < arr.size(); ++k)
+    s.bodies.push_back(parse_body(arr[k], "bodies[" + std::to_string(k) + "]", s.materials.size()));
+}
+
+// Model I in a plain run: the bridges are sized for the particles as given.
+void size_run_bridges([[maybe_unused]] const MoistureInput& moisture,
+                      [[maybe_unused]] sim::SceneDef& s) {
+#ifndef WETBASE_DRY_ONLY
+  if (!moisture.bridge || s.particles.empty() || s.materials.empty())
+    return;
+  std::vector<sim::Vec3> x;
+  std::vector<double> radii, masses;
+  for (const sim::ParticleDef& p : s.particles) {
+    if (p.material >= s.materials.size())
+      break;  // reported by validate_scene below
+    x.push_back(p.position_m);
+    radii.push_back(p.radius_m);
+    masses.push_back(s.materials[p.material].density_kg_per_m3 * 4.0 / 3.0 * std::numbers::pi *
+                     p.radius_m * p.radius_m * p.radius_m);
+  }
+  sim::BridgeDistribution d;
+  try {
+    s.moisture = sim::liquid_bridge_law(*moisture.bridge, x, radii, masses, d);
+  } catch (const std::exception& e) {
+    throw InputError("moisture.moisture_pct", e.what());
+  }
+#endif
+}
+
+void read_run_health(ObjectReader& r, sim::SceneDef& s) {
+  if (!r.has("health"))
+    return;
+  ObjectReader h(r.raw("health"), "health");
+  s.health.check_interval_steps =
+      static_cast<std::uint32_t>(h.integer("check_interval_steps", 100, 1, 1'000'000));
+  s.health.max_overlap_fraction =
+      h.positive("max_overlap_fraction", s.health.max_overlap_fraction, 1.0, "in (0, 1]");
+  s.health.max_speed_m_per_s =
+      h.positive("max_speed_m_per_s", s.health.max_speed_m_per_s, 1e4, "in (0, 10000] m/s");
+  h.finish();
+}
+
+}  // namespace
+
 RunSpec parse_run_spec(const json& doc) {
   ObjectReader r(doc, "");
   RunSpec spec;
   sim::SceneDef& s = spec.scene;
-
-  if (r.has("materials")) {
-    const json& arr = array_field(r, "materials");
-    if (arr.empty())
-      throw InputError("materials", "must list at least one material");
-    s.materials.clear();
-    for (std::size_t k = 0; k < arr.size(); ++k) {
-      s.materials.push_back(parse_material(arr[k], "materials[" + std::to_string(k) + "]"));
-    }
-  }
-  const std::size_t materials = s.materials.size();
-  const long long last_material = static_cast<long long>(materials) - 1;
-
-  if (r.has("container")) {
-    ObjectReader c(r.raw("container"), "container");
-    s.container.has_floor = c.boolean("floor", true);
-    s.container.floor_z_m = c.number("floor_z_m", 0.0, -1e3, 1e3, "in [-1000, 1000] m");
-    s.container.has_cylinder = c.boolean("cylinder", true);
-    s.container.cylinder_radius_m =
-        c.positive("cylinder_radius_m", s.container.cylinder_radius_m, 100.0, "in (0, 100] m");
-    s.container.center_x_m = c.number("center_x_m", 0.0, -1e3, 1e3, "in [-1000, 1000] m");
-    s.container.center_y_m = c.number("center_y_m", 0.0, -1e3, 1e3, "in [-1000, 1000] m");
-    s.container.material = static_cast<std::uint32_t>(
-        c.integer("material", std::min<long long>(1, last_material), 0, last_material));
-    c.finish();
-  } else if (materials < 2) {
-    s.container.material = 0;
-  }
-
+  read_run_materials(r, s);
+  read_run_container(r, s);
   s.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, 9007199254740991LL));
   if (r.has("particles") == r.has("generate")) {
     throw InputError("particles",
                      "give exactly one of \"particles\" (explicit list) or \"generate\"");
   }
-  if (r.has("particles")) {
-    const json& arr = array_field(r, "particles");
-    if (arr.empty())
-      throw InputError("particles", "must hold at least one particle");
-    if (arr.size() > 10'000'000)
-      throw InputError("particles", "at most 10,000,000 particles");
-    for (std::size_t k = 0; k < arr.size(); ++k) {
-      ObjectReader p(arr[k], "particles[" + std::to_string(k) + "]");
-      sim::ParticleDef d;
-      if (!p.has("position_m"))
-        throw InputError(p.field("position_m"), "is required");
-      if (!p.has("radius_m"))
-        throw InputError(p.field("radius_m"), "is required");
-      d.position_m = p.vec3("position_m", {}, 1e3);
-      d.radius_m = p.positive("radius_m", 0.0, 1.0, "in (0, 1] m");
-      d.velocity_m_per_s = p.vec3("velocity_m_per_s", {}, 1e3);
-      d.angular_velocity_rad_per_s = p.vec3("angular_velocity_rad_per_s", {}, 1e6);
-      d.material = static_cast<std::uint32_t>(p.integer("material", 0, 0, last_material));
-      p.finish();
-      s.particles.push_back(d);
-    }
-  } else {
-    ObjectReader g(r.raw("generate"), "generate");
-    sim::GenerateDef gen;
-    gen.classes = parse_mixture(g, materials);
-    gen.count = static_cast<std::uint32_t>(g.integer("count", 1000, 1, 2'000'000));
-    gen.solid_fraction = g.positive("solid_fraction", gen.solid_fraction, 0.5, "in (0, 0.5]");
-    gen.z_bottom_m = g.number("z_bottom_m", s.container.floor_z_m, -1e3, 1e3, "in [-1000, 1000] m");
-    g.finish();
-    if (!s.container.has_cylinder) {
-      throw InputError("generate", "needs a container with a cylinder to fill");
-    }
-    gen.cylinder_radius_m = s.container.cylinder_radius_m;
-    gen.center_x_m = s.container.center_x_m;
-    gen.center_y_m = s.container.center_y_m;
-    std::mt19937_64 rng(s.seed);
-    try {
-      s.particles = sim::generate_in_cylinder(gen, rng).particles;
-    } catch (const std::invalid_argument& e) {
-      throw InputError("generate", e.what());
-    }
-  }
-
-  if (r.has("bodies")) {
-    const json& arr = array_field(r, "bodies");
-    for (std::size_t k = 0; k < arr.size(); ++k) {
-      s.bodies.push_back(parse_body(arr[k], "bodies[" + std::to_string(k) + "]", materials));
-    }
-  }
-  const MoistureInput moisture = read_laws_and_numerics(r, s, std::nullopt);
-#ifndef WETBASE_DRY_ONLY
-  if (moisture.bridge && !s.particles.empty() && !s.materials.empty()) {
-    // Model I in a plain run: the bridges are sized for the particles as given.
-    std::vector<sim::Vec3> x;
-    std::vector<double> radii, masses;
-    for (const sim::ParticleDef& p : s.particles) {
-      if (p.material >= s.materials.size())
-        break;  // reported by validate_scene below
-      x.push_back(p.position_m);
-      radii.push_back(p.radius_m);
-      masses.push_back(s.materials[p.material].density_kg_per_m3 * 4.0 / 3.0 * std::numbers::pi *
-                       p.radius_m * p.radius_m * p.radius_m);
-    }
-    sim::BridgeDistribution d;
-    try {
-      s.moisture = sim::liquid_bridge_law(*moisture.bridge, x, radii, masses, d);
-    } catch (const std::exception& e) {
-      throw InputError("moisture.moisture_pct", e.what());
-    }
-  }
-#endif
-  if (r.has("health")) {
-    ObjectReader h(r.raw("health"), "health");
-    s.health.check_interval_steps =
-        static_cast<std::uint32_t>(h.integer("check_interval_steps", 100, 1, 1'000'000));
-    s.health.max_overlap_fraction =
-        h.positive("max_overlap_fraction", s.health.max_overlap_fraction, 1.0, "in (0, 1]");
-    s.health.max_speed_m_per_s =
-        h.positive("max_speed_m_per_s", s.health.max_speed_m_per_s, 1e4, "in (0, 10000] m/s");
-    h.finish();
-  }
+  if (r.has("particles"))
+    read_run_particle_list(r, s);
+  else
+    read_run_generate(r, s);
+  read_run_bodies(r, s);
+  size_run_bridges(read_laws_and_numerics(r, s, std::nullopt), s);
+  read_run_health(r, s);
   spec.duration_s = r.number("duration_s", 0.0, 0.0, 1e4, "in [0, 10000] s");
   if (r.has("output")) {
     ObjectReader o(r.raw("output"), "output");
@@ -599,6 +616,7 @@ struct NumberBinding {
   double* value;
   double lo, hi;
   const char* range;
+  bool lwd_only = false;  // the lid's: the DCP's compaction load is its surcharge
 };
 struct IntBinding {
   const char* key;
@@ -614,6 +632,7 @@ struct Section {
   std::vector<NumberBinding> numbers;
   std::vector<IntBinding> ints;
   std::vector<FlagBinding> flags;
+  std::optional<sim::TestKind> only_for = std::nullopt;  // an instrument's section
 };
 
 std::vector<Section> procedure_sections(sim::ProcedureDef& d) {
@@ -639,8 +658,8 @@ std::vector<Section> procedure_sections(sim::ProcedureDef& d) {
        {},
        {}},
       {"compaction",
-       {{"mass_kg", &c.mass_kg, 1e-3, 1e4, "in [0.001, 10000] kg"},
-        {"thickness_m", &c.thickness_m, 1e-3, 10.0, "in [0.001, 10] m"},
+       {{"mass_kg", &c.mass_kg, 1e-3, 1e4, "in [0.001, 10000] kg", true},
+        {"thickness_m", &c.thickness_m, 1e-3, 10.0, "in [0.001, 10] m", true},
         {"lift_height_m", &c.lift_height_m, 0.0, 1.0, "in [0, 1] m"},
         {"impact_cap_s", &c.impact_cap_s, 1e-3, 100.0, "in [0.001, 100] s"},
         {"impact_min_s", &c.impact_min_s, 0.0, 100.0, "in [0, 100] s"},
@@ -665,7 +684,8 @@ std::vector<Section> procedure_sections(sim::ProcedureDef& d) {
        {{"seating_cycles", &l.seating_cycles, 0, 20},
         {"min_measured_cycles", &l.min_measured_cycles, 1, 100},
         {"max_measured_cycles", &l.max_measured_cycles, 1, 100}},
-       {{"cycle_ends_when_settled", &l.cycle_ends_when_settled}}},
+       {{"cycle_ends_when_settled", &l.cycle_ends_when_settled}},
+       sim::TestKind::kLwd},
       {"dcp",
        {{"surcharge_depth_m", &p.surcharge_depth_m, 0.0, 10.0, "in [0, 10] m"},
         {"surcharge_solid_fraction", &p.surcharge_solid_fraction, 0.01, 1.0, "in [0.01, 1]"},
@@ -680,21 +700,17 @@ std::vector<Section> procedure_sections(sim::ProcedureDef& d) {
         {"blow_min_s", &p.blow_min_s, 0.0, 100.0, "in [0, 100] s"},
         {"boundary_diameters", &p.boundary_diameters, 0.0, 100.0, "in [0, 100]"}},
        {{"blows", &p.blows, 1, 100}},
-       {}},
+       {},
+       sim::TestKind::kDcp},
   };
   // Each test reads only its own instrument, and the DCP's compaction load is its surcharge
   // (dcp.surcharge_*), so the lid's mass and thickness are not DCP fields: given, they are
   // refused as unknown instead of being silently ignored.
-  const bool lwd = d.kind == sim::TestKind::kLwd;
   std::erase_if(sections,
-                [&](const Section& sec) { return std::string(sec.name) == (lwd ? "dcp" : "lwd"); });
-  if (!lwd) {
-    for (Section& sec : sections) {
-      if (std::string(sec.name) == "compaction")
-        std::erase_if(sec.numbers, [](const NumberBinding& b) {
-          return std::string(b.key) == "mass_kg" || std::string(b.key) == "thickness_m";
-        });
-    }
+                [&](const Section& sec) { return sec.only_for && *sec.only_for != d.kind; });
+  if (d.kind != sim::TestKind::kLwd) {
+    for (Section& sec : sections)
+      std::erase_if(sec.numbers, [](const NumberBinding& b) { return b.lwd_only; });
   }
   return sections;
 }
@@ -721,6 +737,110 @@ json write_section(const Section& sec) {
 
 }  // namespace
 
+namespace {
+
+// The preset the procedure scene starts from: procedure.preset, else the default.
+std::string procedure_preset_name(ObjectReader& r, const std::string& default_preset,
+                                  const json*& procedure) {
+  std::string preset = default_preset;
+  procedure = nullptr;
+  if (!r.has("procedure"))
+    return preset;
+  procedure = &r.raw("procedure");
+  if (!procedure->is_object())
+    throw InputError("procedure", "must be an object");
+  if (procedure->contains("preset")) {
+    const json& p = procedure->at("preset");
+    if (!p.is_string())
+      throw InputError("procedure.preset", "must be \"quick\" or \"report\"");
+    preset = p.get<std::string>();
+  }
+  return preset;
+}
+
+void read_procedure_materials(ObjectReader& r, sim::SceneDef& s) {
+  if (r.has("materials")) {
+    const json& arr = array_field(r, "materials");
+    if (arr.size() < 2)
+      throw InputError("materials", "must list at least 2 (0: particles, 1: steel parts)");
+    s.materials.clear();
+    for (std::size_t k = 0; k < arr.size(); ++k)
+      s.materials.push_back(parse_material(arr[k], "materials[" + std::to_string(k) + "]"));
+  }
+}
+
+void read_procedure_generate(ObjectReader& r, sim::ProcedureDef& def) {
+  if (!r.has("generate"))
+    return;
+  ObjectReader g(r.raw("generate"), "generate");
+  if (g.has("mixture") || g.has("classes")) {
+    def.specimen.mixture = parse_mixture(g, def.laws.materials.size());
+    def.specimen.mixture_name = g.has("mixture") ? g.text("mixture", "") : "custom";
+  }
+  if (g.has("count") && g.has("fill_height_m"))
+    throw InputError("generate.fill_height_m", "give either count or fill_height_m, not both");
+  def.specimen.particle_count =
+      static_cast<std::uint32_t>(g.integer("count", def.specimen.particle_count, 10, 2'000'000));
+  if (g.has("fill_height_m")) {
+    // A fill target: as many particles as fill the cylinder to that height at the report's
+    // typical settled solid fraction, 0.6 (section 4.2.2: 0.61-0.66 after compaction).
+    const double fill = g.positive("fill_height_m", 0.1, 10.0, "in (0, 10] m");
+    def.specimen.particle_count = sim::particle_count_for_fill(
+        def.specimen.mixture, def.specimen.cylinder_radius_m, fill, 0.6);
+    if (def.specimen.particle_count < 10 || def.specimen.particle_count > 2'000'000) {
+      throw InputError("generate.fill_height_m", "gives " +
+                                                     std::to_string(def.specimen.particle_count) +
+                                                     " particles; allowed 10 to 2,000,000");
+    }
+  }
+  def.specimen.start_solid_fraction =
+      g.positive("solid_fraction", def.specimen.start_solid_fraction, 0.5, "in (0, 0.5]");
+  g.finish();
+}
+
+// Share of the fines (material below 4.75 mm) passing 2.0, 0.425 and 0.075 mm, for the fine
+// grading number of eq 1.
+void read_fines_passing(ObjectReader& p, sim::SpecimenDef& specimen) {
+  if (!p.has("fines_passing_fraction"))
+    return;
+  const json& f = p.raw("fines_passing_fraction");
+  const char* what = "must be 3 numbers in [0, 1], not increasing (2.0, 0.425, 0.075 mm)";
+  if (!f.is_array() || f.size() != 3)
+    throw InputError("procedure.fines_passing_fraction", what);
+  double previous = 1.0;
+  for (std::size_t k = 0; k < 3; ++k) {
+    if (!f[k].is_number() || !(f[k].get<double>() >= 0.0) || f[k].get<double>() > previous)
+      throw InputError("procedure.fines_passing_fraction[" + std::to_string(k) + "]", what);
+    previous = specimen.fines_passing_fraction[k] = f[k].get<double>();
+  }
+}
+
+// The "procedure" object: the preset's settings that the scene changes.
+void read_procedure_object(const json& procedure, const std::string& preset, sim::TestKind kind,
+                           sim::ProcedureDef& def) {
+  ObjectReader p(procedure, "procedure");
+  p.text("preset", preset);
+  def.specimen.mixture_name = p.text("mixture_name", def.specimen.mixture_name);
+  read_fines_passing(p, def.specimen);
+  const std::string test = p.text("test", sim::test_name(kind));
+  if (test != sim::test_name(kind)) {
+    throw InputError("procedure.test",
+                     "is \"" + test + "\" but this command runs " + sim::test_name(kind));
+  }
+  for (Section& sec : procedure_sections(def)) {
+    if (sec.name[0] == '\0') {
+      read_section(p, sec);
+    } else if (p.has(sec.name)) {
+      ObjectReader sub(p.raw(sec.name), std::string("procedure.") + sec.name);
+      read_section(sub, sec);
+      sub.finish();
+    }
+  }
+  p.finish();
+}
+
+}  // namespace
+
 sim::ProcedureDef parse_procedure_spec(const json& doc, sim::TestKind kind,
                                        const std::string& default_preset) {
   ObjectReader r(doc, "");
@@ -731,19 +851,8 @@ sim::ProcedureDef parse_procedure_spec(const json& doc, sim::TestKind kind,
                        "particles, places its own bodies and ends by its phases)");
     }
   }
-  std::string preset = default_preset;
   const json* procedure = nullptr;
-  if (r.has("procedure")) {
-    procedure = &r.raw("procedure");
-    if (!procedure->is_object())
-      throw InputError("procedure", "must be an object");
-    if (procedure->contains("preset")) {
-      const json& p = procedure->at("preset");
-      if (!p.is_string())
-        throw InputError("procedure.preset", "must be \"quick\" or \"report\"");
-      preset = p.get<std::string>();
-    }
-  }
+  const std::string preset = procedure_preset_name(r, default_preset, procedure);
   sim::ProcedureDef def;
   try {
     def = sim::procedure_preset(kind, preset);
@@ -751,14 +860,7 @@ sim::ProcedureDef parse_procedure_spec(const json& doc, sim::TestKind kind,
     throw InputError("procedure.preset", e.what() + std::string("preset: ").size());
   }
   sim::SceneDef& s = def.laws;
-  if (r.has("materials")) {
-    const json& arr = array_field(r, "materials");
-    if (arr.size() < 2)
-      throw InputError("materials", "must list at least 2 (0: particles, 1: steel parts)");
-    s.materials.clear();
-    for (std::size_t k = 0; k < arr.size(); ++k)
-      s.materials.push_back(parse_material(arr[k], "materials[" + std::to_string(k) + "]"));
-  }
+  read_procedure_materials(r, s);
   if (r.has("container")) {
     ObjectReader c(r.raw("container"), "container");
     def.specimen.cylinder_radius_m =
@@ -767,70 +869,14 @@ sim::ProcedureDef parse_procedure_spec(const json& doc, sim::TestKind kind,
   }
   def.specimen.seed = static_cast<std::uint64_t>(
       r.integer("seed", static_cast<long long>(def.specimen.seed), 0, 9007199254740991LL));
-  if (r.has("generate")) {
-    ObjectReader g(r.raw("generate"), "generate");
-    if (g.has("mixture") || g.has("classes")) {
-      def.specimen.mixture = parse_mixture(g, s.materials.size());
-      def.specimen.mixture_name = g.has("mixture") ? g.text("mixture", "") : "custom";
-    }
-    if (g.has("count") && g.has("fill_height_m"))
-      throw InputError("generate.fill_height_m", "give either count or fill_height_m, not both");
-    def.specimen.particle_count =
-        static_cast<std::uint32_t>(g.integer("count", def.specimen.particle_count, 10, 2'000'000));
-    if (g.has("fill_height_m")) {
-      // A fill target: as many particles as fill the cylinder to that height at the report's
-      // typical settled solid fraction, 0.6 (section 4.2.2: 0.61-0.66 after compaction).
-      const double fill = g.positive("fill_height_m", 0.1, 10.0, "in (0, 10] m");
-      def.specimen.particle_count = sim::particle_count_for_fill(
-          def.specimen.mixture, def.specimen.cylinder_radius_m, fill, 0.6);
-      if (def.specimen.particle_count < 10 || def.specimen.particle_count > 2'000'000) {
-        throw InputError("generate.fill_height_m", "gives " +
-                                                       std::to_string(def.specimen.particle_count) +
-                                                       " particles; allowed 10 to 2,000,000");
-      }
-    }
-    def.specimen.start_solid_fraction =
-        g.positive("solid_fraction", def.specimen.start_solid_fraction, 0.5, "in (0, 0.5]");
-    g.finish();
-  }
+  read_procedure_generate(r, def);
   const MoistureInput moisture = read_laws_and_numerics(r, s, kind);
   def.moisture_model = moisture.model;
+  def.friction_from_moisture = moisture.friction.has_value();
   def.liquid_bridge = moisture.bridge;
   def.moisture_inputs = moisture.inputs.dump();
-  if (procedure) {
-    ObjectReader p(*procedure, "procedure");
-    p.text("preset", preset);
-    def.specimen.mixture_name = p.text("mixture_name", def.specimen.mixture_name);
-    if (p.has("fines_passing_fraction")) {
-      // Share of the fines (material below 4.75 mm) passing 2.0, 0.425 and 0.075 mm, for the
-      // fine grading number of eq 1.
-      const json& f = p.raw("fines_passing_fraction");
-      const char* what = "must be 3 numbers in [0, 1], not increasing (2.0, 0.425, 0.075 mm)";
-      if (!f.is_array() || f.size() != 3)
-        throw InputError("procedure.fines_passing_fraction", what);
-      double previous = 1.0;
-      for (std::size_t k = 0; k < 3; ++k) {
-        if (!f[k].is_number() || !(f[k].get<double>() >= 0.0) || f[k].get<double>() > previous)
-          throw InputError("procedure.fines_passing_fraction[" + std::to_string(k) + "]", what);
-        previous = def.specimen.fines_passing_fraction[k] = f[k].get<double>();
-      }
-    }
-    const std::string test = p.text("test", kind == sim::TestKind::kLwd ? "lwd" : "dcp");
-    if (test != (kind == sim::TestKind::kLwd ? "lwd" : "dcp")) {
-      throw InputError("procedure.test", "is \"" + test + "\" but this command runs " +
-                                             (kind == sim::TestKind::kLwd ? "lwd" : "dcp"));
-    }
-    for (Section& sec : procedure_sections(def)) {
-      if (sec.name[0] == '\0') {
-        read_section(p, sec);
-      } else if (p.has(sec.name)) {
-        ObjectReader sub(p.raw(sec.name), std::string("procedure.") + sec.name);
-        read_section(sub, sec);
-        sub.finish();
-      }
-    }
-    p.finish();
-  }
+  if (procedure)
+    read_procedure_object(*procedure, preset, kind, def);
   r.finish();
   try {
     sim::validate_procedure(def);
@@ -852,13 +898,16 @@ sim::ProcedureDef parse_procedure_spec_text(const std::string& text, sim::TestKi
   return parse_procedure_spec(doc, kind, default_preset);
 }
 
+calib::GradingNumbers mixture_grading_numbers(const sim::Gradation& g) {
+  calib::SieveAnalysis s;
+  std::copy(std::begin(g.percent_passing), std::end(g.percent_passing), s.passing_pct);
+  return calib::grading_numbers(s);
+}
+
 bool is_unmodified_preset(const sim::ProcedureDef& def) {
-  sim::ProcedureDef preset;
-  try {
-    preset = sim::procedure_preset(def.kind, def.preset);
-  } catch (const std::invalid_argument&) {
-    return false;  // "custom" or another name
-  }
+  if (def.preset == sim::Preset::kCustom)
+    return false;
+  sim::ProcedureDef preset = sim::procedure_preset(def.kind, def.preset);
   preset.specimen.seed = def.specimen.seed;
   preset.laws.moisture = def.laws.moisture;
   preset.laws.particle_friction = def.laws.particle_friction;
@@ -866,6 +915,7 @@ bool is_unmodified_preset(const sim::ProcedureDef& def) {
   preset.moisture_model = def.moisture_model;
   preset.liquid_bridge = def.liquid_bridge;
   preset.moisture_inputs = def.moisture_inputs;
+  preset.friction_from_moisture = def.friction_from_moisture;
   preset.hold_until_s = def.hold_until_s;
   return procedure_to_json(preset) == procedure_to_json(def);
 }
@@ -928,8 +978,8 @@ json procedure_to_json(const sim::ProcedureDef& def_in) {
   doc["design_impact_speed_m_per_s"] = s.design_impact_speed_m_per_s;
   doc["skin_fraction_of_min_radius"] = s.skin_fraction_of_min_radius;
   doc["threads"] = s.threads;
-  json procedure = {{"test", def.kind == sim::TestKind::kLwd ? "lwd" : "dcp"},
-                    {"preset", def.preset},
+  json procedure = {{"test", sim::test_name(def.kind)},
+                    {"preset", sim::preset_name(def.preset)},
                     {"mixture_name", def.specimen.mixture_name}};
   for (const Section& sec : procedure_sections(def)) {
     if (sec.name[0] == '\0')

@@ -6,9 +6,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "calib/grading.hpp"
 #include "calib/translation.hpp"
-#include "sim_core/virtual_tests/procedures.hpp"
+#include "service/moisture.hpp"
 #include "sim_core/scene.hpp"
+#include "sim_core/virtual_tests/procedures.hpp"
 
 namespace wetbase::service {
 
@@ -50,7 +52,7 @@ sim::ProcedureDef parse_procedure_spec_text(const std::string& text, sim::TestKi
 // A "moisture" object: {"law": none | exponential | suction | hybrid | composition |
 // liquid-bridge, ...} with the law's engine parameters or physical inputs (docs/moisture.md).
 struct MoistureInput {
-  std::string model;
+  sim::MoistureModel model = sim::MoistureModel::kNone;
   sim::MoistureLaw law;  // the engine law (liquid bridges: sized later from the particles)
   std::optional<sim::LiquidBridgeSpec> bridge;
   std::optional<double> friction;                     // hybrid with grading_number: mu from the map
@@ -58,10 +60,15 @@ struct MoistureInput {
   nlohmann::json derived = nlohmann::json::object();  // model parameters derived from it
 };
 // kind selects the LWD or DCP maps of a hybrid model given moisture_pct or grading_number.
+// read_moisture_inputs (the object's fields and ranges) then resolve_moisture (moisture.hpp);
+// errors as InputError("moisture.FIELD", ...).
 MoistureInput parse_moisture_input(const nlohmann::json& moisture,
                                    std::optional<sim::TestKind> kind);
-// The report's printed first-order maps GN(mu), w(tau) (eqs 26-29 LWD, 33-35 DCP).
-calib::Maps report_first_order_maps(sim::TestKind kind);
+MoistureInputs read_moisture_inputs(const nlohmann::json& moisture);
+
+// Grading numbers (report eq 1, B.1) of a DEM mixture's sieve analysis, as results carry them:
+// the fine and total numbers NaN when the fines' own gradation is not given.
+calib::GradingNumbers mixture_grading_numbers(const sim::Gradation& g);
 
 // The definition in that format; parses back to the same definition.
 nlohmann::json procedure_to_json(const sim::ProcedureDef& def);

@@ -69,7 +69,7 @@ json accuracy_study_json(const sim::AccuracyStudySpec& spec, const sim::Accuracy
   return {{"study", "accuracy"},
           {"format", 1},
           {"test", lwd ? "lwd" : "dcp"},
-          {"preset", spec.base.preset},
+          {"preset", sim::preset_name(spec.base.preset)},
           {"ladder", sim::accuracy_ladder_name(spec.ladder)},
           {"seeds_per_setting", spec.seeds_per_setting},
           {"reused_runs", study.reused_runs},

@@ -8,14 +8,18 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "sim_core/virtual_tests/names.hpp"
+
 namespace wetbase::sim {
 
 std::vector<SizeClass> class5_mixture() {
-  return {{0.15, 0.011, 0.1, 0}, {0.46, 0.0065, 0.1, 0}, {0.39, 0.0035, 0.1, 0}};
+  return {{0.15, 0.011, 0.1, kGraniteMaterial},
+          {0.46, 0.0065, 0.1, kGraniteMaterial},
+          {0.39, 0.0035, 0.1, kGraniteMaterial}};
 }
 
 std::vector<SizeClass> mono10_mixture() {
-  return {{1.0, 0.005, 0.1, 0}};
+  return {{1.0, 0.005, 0.1, kGraniteMaterial}};
 }
 
 std::vector<SizeClass> named_mixture(const std::string& name) {
@@ -23,11 +27,11 @@ std::vector<SizeClass> named_mixture(const std::string& name) {
   const auto three = [](double f22, double f13, double f7) {
     std::vector<SizeClass> m;
     if (f22 > 0)
-      m.push_back({f22, 0.011, 0.1, 0});
+      m.push_back({f22, 0.011, 0.1, kGraniteMaterial});
     if (f13 > 0)
-      m.push_back({f13, 0.0065, 0.1, 0});
+      m.push_back({f13, 0.0065, 0.1, kGraniteMaterial});
     if (f7 > 0)
-      m.push_back({f7, 0.0035, 0.1, 0});
+      m.push_back({f7, 0.0035, 0.1, kGraniteMaterial});
     return m;
   };
   if (name == "class5")
@@ -69,20 +73,16 @@ Gradation mixture_gradation(const std::vector<SizeClass>& mixture, double fines_
       if (2e3 * k.mean_radius_m <= Gradation::kSieves_mm[s])
         coarse_passing += k.volume_fraction / total;
     }
-    g.percent_passing[s] =
-        100.0 * ((1.0 - fines_mass_fraction) * coarse_passing + fines_mass_fraction);
+    // At most 100 %: the class shares, each normalised, can sum to an ulp above 1.
+    g.percent_passing[s] = std::min(
+        100.0, 100.0 * ((1.0 - fines_mass_fraction) * coarse_passing + fines_mass_fraction));
   }
   for (int s = 0; s < 3; ++s) {
-    g.percent_passing[4 + s] = 100.0 * fines_mass_fraction * fines_passing_fraction[s];
+    // Nothing below 4.75 mm: nothing passes the finer sieves, known even without the fines'
+    // gradation.
+    g.percent_passing[4 + s] =
+        fines_mass_fraction == 0.0 ? 0.0 : 100.0 * fines_mass_fraction * fines_passing_fraction[s];
   }
-  g.coarse_grading_number =
-      (g.percent_passing[0] + g.percent_passing[1] + g.percent_passing[2] + g.percent_passing[3]) /
-      100.0;
-  g.fine_grading_number =
-      (g.percent_passing[4] + g.percent_passing[5] + g.percent_passing[6]) / 100.0;
-  if (fines_mass_fraction == 0.0)
-    g.fine_grading_number = 0.0;  // nothing below 4.75 mm: known to be zero
-  g.grading_number = g.coarse_grading_number + g.fine_grading_number;
   return g;
 }
 

@@ -4,9 +4,9 @@
 #include <filesystem>
 #include <numbers>
 
+#include "sim_core/rigid_bodies.hpp"
 #include "sim_core/virtual_tests/measure.hpp"
 #include "sim_core/virtual_tests/procedures.hpp"
-#include "sim_core/rigid_bodies.hpp"
 #include "tests/sim_core/fixtures.hpp"
 
 using namespace wetbase::test;
@@ -15,47 +15,58 @@ namespace {
 
 // A procedure small enough for a unit test (a few seconds): 40 spheres of 24 mm in a 100 mm
 // cylinder, short caps, one seating and two measured cycles (LWD), two blows (DCP).
-// The cap of the phase of this name (drop, impacts, settling, placement, cycles, blows).
-double phase_cap_s(const ProcedureDef& d, const std::string& name) {
-  const auto starts = [&](const char* prefix) { return name.rfind(prefix, 0) == 0; };
-  if (starts("drop"))
-    return d.specimen.drop_cap_s;
-  if (starts("compaction impact"))
-    return d.compaction.impact_cap_s;
-  if (starts("settle after lid removal"))
-    return d.compaction.settle_after_removal_cap_s;
-  if (starts("plate placement"))
-    return d.lwd.placement_cap_s;
-  if (starts("seating cycle") || starts("load cycle"))
-    return d.lwd.cycle_cap_s;
-  if (starts("cone placement"))
-    return d.dcp.placement_cap_s;
-  if (starts("blow"))
-    return d.dcp.blow_cap_s;
-  FAIL("no cap known for phase '" << name << "'");
+// The cap of a phase of this kind (drop, impacts, settling, placement, cycles, blows).
+double phase_cap_s(const ProcedureDef& d, PhaseKind kind) {
+  switch (kind) {
+    case PhaseKind::kDrop:
+      return d.specimen.drop_cap_s;
+    case PhaseKind::kCompactionImpact:
+      return d.compaction.impact_cap_s;
+    case PhaseKind::kLidRemoval:
+      return d.compaction.settle_after_removal_cap_s;
+    case PhaseKind::kPlatePlacement:
+      return d.lwd.placement_cap_s;
+    case PhaseKind::kSeatingCycle:
+    case PhaseKind::kLoadCycle:
+      return d.lwd.cycle_cap_s;
+    case PhaseKind::kConePlacement:
+      return d.dcp.placement_cap_s;
+    case PhaseKind::kBlow:
+      return d.dcp.blow_cap_s;
+    case PhaseKind::kMoistureOn:
+    case PhaseKind::kHold:
+      break;
+  }
+  FAIL("no cap known for phase kind " << static_cast<int>(kind));
   return 0.0;
 }
 
 // Every phase says how it ended: a settled phase stops before its cap, a capped one at its cap
-// (within the step, the clock's resolution).
+// (within the step, the clock's resolution); its name parses back to its kind.
 void check_phase_ends(const ProcedureDef& def, const TestResult& r) {
   for (const PhaseRecord& p : r.phases) {
-    INFO(p.name << " " << p.ended << " " << p.simulated_s << " s");
-    if (p.ended == "instant") {
-      CHECK(p.simulated_s == 0.0);
-    } else if (p.ended.rfind("settled", 0) == 0) {
-      CHECK(p.simulated_s < phase_cap_s(def, p.name) - r.dt_s);
-    } else if (p.ended.rfind("cap", 0) == 0) {
-      CHECK(std::abs(p.simulated_s - phase_cap_s(def, p.name)) <= r.dt_s);
-    } else {
-      CHECK(p.ended.rfind("duration", 0) == 0);
+    INFO(p.name << " " << ended_text(p.ended, p.series) << " " << p.simulated_s << " s");
+    CHECK(phase_kind_of_name(p.name) == p.kind);
+    switch (p.ended) {
+      case PhaseEnd::kInstant:
+        CHECK(p.simulated_s == 0.0);
+        break;
+      case PhaseEnd::kSettled:
+        CHECK(p.simulated_s < phase_cap_s(def, p.kind) - r.dt_s);
+        break;
+      case PhaseEnd::kCap:
+        CHECK(std::abs(p.simulated_s - phase_cap_s(def, p.kind)) <= r.dt_s);
+        break;
+      case PhaseEnd::kDuration:
+        CHECK(p.kind == PhaseKind::kHold);
+        break;
     }
   }
 }
 
 ProcedureDef tiny_procedure(TestKind kind) {
   ProcedureDef d = procedure_preset(kind, "quick");
-  d.specimen.mixture = {{1.0, 0.012, 0.1, 0}};
+  d.specimen.mixture = {{1.0, 0.012, 0.1, kGraniteMaterial}};
   d.specimen.mixture_name = "mono24";
   d.specimen.particle_count = 40;
   d.specimen.cylinder_radius_m = 0.05;
@@ -130,30 +141,26 @@ TEST_CASE("E_LWD from the mean peak deflection reproduces report Table 13", "[pr
   CHECK(lwd_modulus_MPa(half, 137.0) == Approx(0.5 * lwd_modulus_MPa(lwd, 137.0)).epsilon(1e-12));
 }
 
-TEST_CASE("Grading numbers of the named mixtures reproduce report Table 16", "[procedures]") {
+TEST_CASE("Sieve analysis of a DEM mixture: coarse classes, implicit fines", "[procedures]") {
+  // The grading numbers of report Table 16 from it: tests/service/test_scene_json.cpp.
   const double unknown[3] = {NAN, NAN, NAN};
-  // Table 16, 0 % and 35 % below 4.75 mm. Two decimals printed: tolerance 0.005.
-  const struct {
-    const char* name;
-    double cgn0, cgn35;
-  } rows[] = {
-      {"mono10", 2.00, 2.70}, {"bi1", 2.70, 3.15}, {"bi2", 2.93, 3.30}, {"tri1", 2.24, 2.85}};
-  for (const auto& row : rows) {
-    INFO(row.name);
-    // Half a unit of the last printed digit (plus round-off: 2.925 prints as 2.93).
-    CHECK(mixture_gradation(named_mixture(row.name), 0.0, unknown).coarse_grading_number ==
-          Approx(row.cgn0).margin(0.005 + 1e-12));
-    // The report rounds 2.856 (tri1) down to 2.85; 0.01 covers its rounding.
-    CHECK(mixture_gradation(named_mixture(row.name), 0.35, unknown).coarse_grading_number ==
-          Approx(row.cgn35).margin(0.01));
-  }
+  // class5: 22, 13 and 7 mm at 15, 46 and 39 % by volume; a class passes when its mean does.
   const Gradation dry = mixture_gradation(named_mixture("class5"), 0.0, unknown);
-  CHECK(dry.fine_grading_number == 0.0);  // no fines at all: known, not unknown
-  CHECK(std::isnan(mixture_gradation(named_mixture("class5"), 0.35, unknown).grading_number));
+  CHECK(dry.percent_passing[0] == 100.0);
+  CHECK(dry.percent_passing[1] == Approx(85.0).epsilon(1e-12));
+  CHECK(dry.percent_passing[2] == Approx(39.0).epsilon(1e-12));
+  CHECK(dry.percent_passing[3] == 0.0);
+  for (int k = 4; k < 7; ++k)
+    CHECK(dry.percent_passing[k] == 0.0);  // no fines at all: known, not unknown
+  const Gradation wet = mixture_gradation(named_mixture("class5"), 0.35, unknown);
+  CHECK(wet.percent_passing[0] == 100.0);
+  CHECK(wet.percent_passing[3] == Approx(35.0).epsilon(1e-12));  // all fines pass 4.75 mm
+  for (int k = 4; k < 7; ++k)
+    CHECK(std::isnan(wet.percent_passing[k]));  // their own gradation not given
   const double fines[3] = {0.6, 0.3, 0.1};
   const Gradation g = mixture_gradation(named_mixture("class5"), 0.35, fines);
-  CHECK(g.fine_grading_number == Approx(0.35 * (0.6 + 0.3 + 0.1)).epsilon(1e-12));
-  CHECK(g.grading_number == Approx(g.coarse_grading_number + 0.35).epsilon(1e-12));
+  CHECK(g.percent_passing[4] == Approx(100 * 0.35 * 0.6).epsilon(1e-12));
+  CHECK(g.percent_passing[6] == Approx(100 * 0.35 * 0.1).epsilon(1e-12));
   CHECK_THROWS_WITH(named_mixture("class6"), Catch::Contains("bi1"));
 }
 
@@ -248,7 +255,8 @@ TEST_CASE("LWD: phases end by their rules, the specimen is cached, and a resumed
   REQUIRE(first.phases.size() >= 8);
   CHECK(first.phases[0].name == "drop");
   CHECK_FALSE(first.specimen_from_cache);
-  CHECK(first.phases[1].ended == "instant");
+  CHECK(first.phases[1].ended == PhaseEnd::kInstant);
+  CHECK(first.phases[1].kind == PhaseKind::kMoistureOn);
   check_phase_ends(def, first);
   REQUIRE(first.peak_deflections_um.size() == 3);  // 1 seating + 2 measured (cap)
   // The plate goes down under its load, and not through the specimen: below the fill height.
@@ -331,7 +339,7 @@ TEST_CASE("A hold after the LWD: the specimen stays at rest, and a hold resumes 
   CHECK(held.simulated_s == Approx(def.hold_until_s).margin(held.dt_s));
   REQUIRE(held.phases.size() == plain.phases.size() + 2);
   CHECK(held.phases[plain.phases.size()].name == "hold 1");
-  CHECK(held.phases[plain.phases.size()].ended == "duration");
+  CHECK(held.phases[plain.phases.size()].ended == PhaseEnd::kDuration);
   CHECK(held.phases[plain.phases.size()].simulated_s == Approx(kHoldSegmentS).margin(held.dt_s));
   CHECK(held.phases.back().name == "hold 2");
   CHECK(held.phases.back().simulated_s == Approx(0.1).margin(held.dt_s));
@@ -389,8 +397,8 @@ TEST_CASE("an interrupted dry drop resumes from its checkpoint", "[procedures][s
   CHECK_THROWS_AS(run_procedure(def, stopping), Interrupted);
   REQUIRE(saved.phase.active);
   CHECK(saved.phase.name == "drop");
-  CHECK(saved.stage == -1);
-  CHECK(!saved.checkpoint_file.empty());
+  CHECK(saved.stage == Stage::kDrop);
+  CHECK(saved.checkpoint != CheckpointSlot::kNone);
 
   RunControl resuming = stopping;
   resuming.stop_at_step = 0;
@@ -496,7 +504,7 @@ TEST_CASE(
   RunControl plain;
   plain.cache_dir = fresh_dir("midphase-cache");
   const TestResult reference = run_procedure(def, plain);
-  REQUIRE(reference.phases[0].ended == "settled");
+  REQUIRE(reference.phases[0].ended == PhaseEnd::kSettled);
   const double cut_after_s = 0.8 * reference.phases[0].simulated_s;
 
   RunControl control;
@@ -513,8 +521,8 @@ TEST_CASE(
     if (!kept.phase.active && p.phase.name == "drop" && !p.history.empty() &&
         p.history.back().time_s > cut_after_s) {
       kept = p;
-      std::filesystem::copy_file(control.checkpoint_dir + "/" + p.checkpoint_file,
-                                 aside + "/" + p.checkpoint_file);
+      std::filesystem::copy_file(control.checkpoint_dir + "/" + checkpoint_file_name(p.checkpoint),
+                                 aside + "/" + checkpoint_file_name(p.checkpoint));
     }
   };
   const TestResult checkpointed = run_procedure(def, control);
@@ -536,4 +544,47 @@ TEST_CASE(
   CHECK(resumed.phases[0].wall_s >= kept.phase.wall_s);
   CHECK(kept.wall_s > 0.0);
   CHECK(resumed.wall_s >= kept.wall_s);
+}
+
+TEST_CASE("The virtual tests' names parse back to their enums", "[procedures]") {
+  // The saved stage numbers of both tests (progress.json's "stage"), drop = -1.
+  CHECK(stage_number(TestKind::kLwd, Stage::kDrop) == -1);
+  CHECK(stage_number(TestKind::kLwd, Stage::kLoadCycles) == 3);
+  CHECK(stage_number(TestKind::kDcp, Stage::kBlows) == 2);
+  CHECK(stage_number(TestKind::kLwd, Stage::kDone) == 5);
+  CHECK(stage_number(TestKind::kDcp, Stage::kDone) == 4);
+  for (const TestKind kind : {TestKind::kLwd, TestKind::kDcp}) {
+    for (int n = -1; n <= (kind == TestKind::kLwd ? 5 : 4); ++n)
+      CHECK(stage_number(kind, stage_from_number(kind, n)) == n);
+  }
+  CHECK_THROWS(stage_from_number(TestKind::kDcp, 5));
+  CHECK_THROWS(stage_number(TestKind::kDcp, Stage::kLidRemoval));
+  // Phase ends as result files print them.
+  CHECK(ended_text(PhaseEnd::kCap, SeriesEnd::kDeflectionConverged) == "cap, deflection converged");
+  PhaseEnd end = PhaseEnd::kCap;
+  SeriesEnd series = SeriesEnd::kNone;
+  parse_ended_text("settled, compaction converged", end, series);
+  CHECK(end == PhaseEnd::kSettled);
+  CHECK(series == SeriesEnd::kCompactionConverged);
+  CHECK_THROWS(parse_ended_text("settled, converged", end, series));
+  // Phase names.
+  CHECK(phase_kind_of_name("hold 12") == PhaseKind::kHold);
+  CHECK(phase_kind_of_name("load cycle 3") == PhaseKind::kLoadCycle);
+  CHECK(phase_kind_of_name("moisture on (liquid-bridge)") == PhaseKind::kMoistureOn);
+  CHECK(phase_kind_of_name("settle after lid removal") == PhaseKind::kLidRemoval);
+  CHECK_THROWS(phase_kind_of_name("holdover"));
+  CHECK_THROWS(phase_kind_of_name("hold "));
+  // Presets, models and checkpoint files.
+  CHECK(parse_preset("standard") == Preset::kStandard);
+  CHECK_FALSE(parse_preset("custom").has_value());
+  CHECK(std::string(preset_name(Preset::kCustom)) == "custom");
+  for (const char* m : {"none", "exponential", "suction", "hybrid", "composition", "liquid-bridge"})
+    CHECK(std::string(moisture_model_name(*parse_moisture_model(m))) == m);
+  CHECK_FALSE(parse_moisture_model("wet").has_value());
+  CHECK(next_checkpoint_slot(CheckpointSlot::kNone) == CheckpointSlot::kA);
+  CHECK(next_checkpoint_slot(CheckpointSlot::kA) == CheckpointSlot::kB);
+  CHECK(next_checkpoint_slot(CheckpointSlot::kB) == CheckpointSlot::kA);
+  CHECK(parse_checkpoint_file_name("state-b.ckpt") == CheckpointSlot::kB);
+  CHECK(parse_checkpoint_file_name("") == CheckpointSlot::kNone);
+  CHECK_THROWS(parse_checkpoint_file_name("state-c.ckpt"));
 }
