@@ -15,7 +15,7 @@ namespace wetbase::sim {
 //
 // Forces are accumulated without atomics and independently of the thread count: every particle
 // sums gravity, then its pairs in ascending pair order, then its walls and bodies (see
-// World::compute_forces_with). Hence the same scene gives bit-identical results on any number
+// force_pass.cpp). Hence the same scene gives bit-identical results on any number
 // of threads.
 struct NeighborList {
   // Pair arrays, one entry per listed pair (shape: pair count).

@@ -22,7 +22,7 @@ struct PairInput {
   double ri, rj, moisture;
 };
 
-// What the pair pass computed per pair before the batch (World::compute_forces_with at
+// What the pair pass computed per pair before the batch (the force pass, force_pass.cpp, at
 // 618ba80): the Vec3 formulas, then the scalar kernel.
 struct ScalarResult {
   Vec3 force_on_second, torque_first, torque_second, history;
@@ -231,7 +231,7 @@ TEST_CASE("lanes at the Coulomb limit equal the scalar kernel bit for bit", "[co
 }
 
 // The dry pair pass hands every listed pair to the kernels without a distance test
-// (World::compute_forces_with), so a lane apart, or with coincident centres, must come out as
+// (force_pass.cpp), so a lane apart, or with coincident centres, must come out as
 // a skipped pair would: no force or torque, and its history cleared. Coincident centres have no
 // normal; they must not turn into NaN.
 TEST_CASE("dry lanes apart or with coincident centres carry nothing", "[contact][batch]") {
@@ -272,7 +272,7 @@ TEST_CASE("dry lanes apart or with coincident centres carry nothing", "[contact]
 }
 
 TEST_CASE("wall lanes hold the scalar wall contact's geometry bit for bit", "[contact][batch]") {
-  // The force pass's floor and cylinder lanes (World::compute_forces_with): each listed particle
+  // The force pass's floor and cylinder lanes (force_pass.cpp): each listed particle
   // is a lane, touching or not. Their geometry must be what floor_contact / cylinder_contact and
   // surface_motion give one particle (what the pass set lane by lane before); a lane out of
   // contact must carry nothing after the kernel. Ranges start past lane 0 and leave every

@@ -463,12 +463,15 @@ TEST_CASE("DCP: cone placement, blows and a resumed run", "[procedures][slow]") 
 TEST_CASE("Procedure definitions are validated with the field and range", "[procedures]") {
   ProcedureDef d = procedure_preset(TestKind::kLwd, "quick");
   d.lwd.plate_radius_m = 0.2;  // wider than the 130 mm cylinder
-  CHECK_THROWS_WITH(validate_procedure(d), Catch::StartsWith("plate_diameter_mm must be"));
+  // A SceneError whose field() the CLI reports: "FIELD: MESSAGE".
+  CHECK_THROWS_AS(validate_procedure(d), SceneError);
+  CHECK_THROWS_WITH(validate_procedure(d), Catch::StartsWith("plate_diameter_mm: must be"));
   d = procedure_preset(TestKind::kDcp, "quick");
   d.dcp.blows = 0;
-  CHECK_THROWS_WITH(validate_procedure(d), Catch::StartsWith("dcp.blows must be in [1, 100]"));
+  CHECK_THROWS_WITH(validate_procedure(d), Catch::StartsWith("dcp.blows: must be in [1, 100]"));
+  CHECK_THROWS_AS(procedure_preset(TestKind::kLwd, "fast"), SceneError);
   CHECK_THROWS_WITH(procedure_preset(TestKind::kLwd, "fast"),
-                    Catch::Contains("quick, standard, report"));
+                    Catch::Equals("preset: must be quick, standard or report (got 'fast')"));
   // The standard preset is quick at the report's cylinders, plate, loads and lid.
   const ProcedureDef standard_lwd = procedure_preset(TestKind::kLwd, "standard");
   CHECK(standard_lwd.specimen.particle_count == 8 * 170);
