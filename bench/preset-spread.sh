@@ -3,7 +3,7 @@
 # one run at a time, each with a fresh specimen cache (so each wall time includes its drop), into
 # bench/results/preset-spread/PRESET-TEST.jsonl (one result object per line, after a comment
 # line with the machine and commit). sim::preset_figures quotes the mean, sd and wall times of
-# these files and tests/service/test_preset_figures.cpp recomputes them.
+# these files and tests/sim_core/virtual_tests/test_preset_figures.cpp recomputes them.
 # Usage: bench/preset-spread.sh PRESET lwd|dcp [N=5] [build dir]
 set -euo pipefail
 cd "$(dirname "$0")/.."

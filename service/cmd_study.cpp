@@ -44,10 +44,11 @@ StudyOptions parse_study_options(Args& args) {
   const std::vector<std::string> rest = args.positional();
   if (rest.size() != 1 || rest[0] != "accuracy")
     throw std::invalid_argument("the study to run must be: accuracy");
-  if (test != "lwd" && test != "dcp")
+  const std::optional<sim::TestKind> parsed_kind = sim::parse_test_kind(test);
+  if (!parsed_kind)
     throw InputError("--test", "must be lwd or dcp (got '" + test + "')");
   check_preset_option(preset);
-  const sim::TestKind kind = test == "lwd" ? sim::TestKind::kLwd : sim::TestKind::kDcp;
+  const sim::TestKind kind = *parsed_kind;
   o.spec.seeds = static_cast<int>(parse_count("--seeds", seeds_text, 2, 100));
   o.spec.seeds_per_setting =
       static_cast<int>(parse_count("--seeds-per-setting", per_setting_text, 1, 100));

@@ -81,6 +81,14 @@ const char* test_name(TestKind kind) {
   return kind == TestKind::kLwd ? "lwd" : "dcp";
 }
 
+std::optional<TestKind> parse_test_kind(std::string_view name) {
+  if (name == test_name(TestKind::kLwd))
+    return TestKind::kLwd;
+  if (name == test_name(TestKind::kDcp))
+    return TestKind::kDcp;
+  return std::nullopt;
+}
+
 const char* preset_name(Preset preset) {
   return name_of(kPresets, preset);
 }

@@ -14,6 +14,8 @@ namespace wetbase::sim {
 enum class TestKind { kLwd, kDcp };
 // "lwd" / "dcp".
 const char* test_name(TestKind kind);
+// "lwd" or "dcp"; nullopt for any other name.
+std::optional<TestKind> parse_test_kind(std::string_view name);
 
 // The procedure presets (presets.hpp); kCustom for a definition built otherwise.
 enum class Preset { kQuick, kStandard, kReport, kCustom };

@@ -47,7 +47,8 @@ double table4_rms_log_error(double bulk_density) {
 
 }  // namespace
 
-TEST_CASE("Gupta-Larson table loads with its units and confidence", "[moisture][composition]") {
+TEST_CASE("Gupta-Larson table loads with its units and confidence",
+          "[calib][moisture][composition]") {
   const GuptaLarsonTable& t = table();
   REQUIRE(t.rows.size() == 12);
   CHECK(t.rows.front().matric_potential_bar == -0.04);
@@ -70,7 +71,7 @@ TEST_CASE("Gupta-Larson table loads with its units and confidence", "[moisture][
   CHECK(gupta_larson_theta_v(t.rows[8], c) < gupta_larson_theta_v(t.rows[9], c));
 }
 
-TEST_CASE("Gupta-Larson inversion reproduces report Table 4", "[moisture][composition]") {
+TEST_CASE("Gupta-Larson inversion reproduces report Table 4", "[calib][moisture][composition]") {
   // At the library's default bulk density, 1.6 g/cm^3, every empirical suction within 15 %: a
   // regression bound, not a derived one (the report does not state its density, so nothing bounds
   // the difference a density makes); measured, the seven rows lie 5.2 to 11.8 % below Table 4.
@@ -108,7 +109,7 @@ TEST_CASE("Gupta-Larson inversion reproduces report Table 4", "[moisture][compos
 }
 
 TEST_CASE("Gupta-Larson inversion: log interpolation, suspect row and refusals",
-          "[moisture][composition]") {
+          "[calib][moisture][composition]") {
   const GuptaLarsonTable& t = table();
   const SoilComposition c = sand_silt(20, 1.6);
   // A moisture exactly on a tabulated row gives that row's suction; half-way in theta between
@@ -140,7 +141,7 @@ TEST_CASE("Gupta-Larson inversion: log interpolation, suspect row and refusals",
   CHECK_THROWS_WITH(suction_from_moisture(t, bad, 0.15), Catch::Contains("bulk_density_g_per_cm3"));
 }
 
-TEST_CASE("Gupta-Larson table errors name the line and column", "[moisture][composition]") {
+TEST_CASE("Gupta-Larson table errors name the line and column", "[calib][moisture][composition]") {
   const std::string path = wetbase::test::scratch_path("gl-bad.csv");  // this process's own
   {
     std::ofstream out(path);

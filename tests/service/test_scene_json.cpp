@@ -36,7 +36,7 @@ std::string with(const std::string& key_value) {
 
 }  // namespace
 
-TEST_CASE("a valid scene parses and runs", "[json]") {
+TEST_CASE("a valid scene parses and runs", "[service][json]") {
   RunSpec spec = parse_run_spec_text(kTwoSpheres);
   CHECK(spec.scene.particles.size() == 2);
   CHECK(spec.duration_s == 0.001);
@@ -45,7 +45,7 @@ TEST_CASE("a valid scene parses and runs", "[json]") {
   CHECK(w.time_s() >= 0.001);
 }
 
-TEST_CASE("malformed and ill-typed input is rejected with the field named", "[json]") {
+TEST_CASE("malformed and ill-typed input is rejected with the field named", "[service][json]") {
   CHECK_THAT(field_of("{\"particles\": ["),
              Catch::StartsWith("(document)") && Catch::Contains("malformed"));
   CHECK_THAT(field_of(with("\"gravty_m_per_s2\": [0, 0, -9.81]")),
@@ -67,7 +67,7 @@ TEST_CASE("malformed and ill-typed input is rejected with the field named", "[js
              Catch::StartsWith("(document)") || Catch::StartsWith("time_step_s"));
 }
 
-TEST_CASE("particle and body errors name the element", "[json]") {
+TEST_CASE("particle and body errors name the element", "[service][json]") {
   std::string s = kTwoSpheres;
   s.replace(s.find("\"radius_m\": 0.005"), 17, "\"radius_m\": -0.005");
   CHECK_THAT(field_of(s),
@@ -86,7 +86,7 @@ TEST_CASE("particle and body errors name the element", "[json]") {
       Catch::StartsWith("bodies[0].load[1].time_s |"));
 }
 
-TEST_CASE("generated particles from a named mixture", "[json]") {
+TEST_CASE("generated particles from a named mixture", "[service][json]") {
   RunSpec spec = parse_run_spec_text(R"({
     "container": {"cylinder_radius_m": 0.075},
     "generate": {"mixture": "mono10", "count": 200, "solid_fraction": 0.3},
@@ -116,7 +116,7 @@ std::string procedure_field_of(const std::string& text) {
 
 }  // namespace
 
-TEST_CASE("Procedure scenes round-trip and refuse bad input by field", "[scene_json]") {
+TEST_CASE("Procedure scenes round-trip and refuse bad input by field", "[service][scene_json]") {
   using wetbase::sim::TestKind;
   // Written, parsed, written again: the same document (procedure.json of --out is what
   // --resume reads back).
@@ -181,7 +181,7 @@ TEST_CASE("Procedure scenes round-trip and refuse bad input by field", "[scene_j
 TEST_CASE(
     "examples/report-lwd|dcp-fast.json are the report presets with only the step and "
     "impacts changed",
-    "[scene_json]") {
+    "[service][scene_json]") {
   // The candidate faster numerics of bench/journal/accuracy-report-runs.md: twice the automatic
   // step and, for the LWD, compaction impacts that end when settled (at least 0.25 s, as the DCP's
   // already do). Everything else must be the preset's, or their comparison with the preset's runs
@@ -210,7 +210,7 @@ TEST_CASE(
 }
 
 TEST_CASE("Moisture models from physical inputs: derived parameters, round trip, refusals",
-          "[scene_json][moisture]") {
+          "[service][scene_json][moisture]") {
   using nlohmann::json;
   using wetbase::sim::TestKind;
   // Model I: the inputs are kept; gamma from the factor, from a value, or by eq 13.
@@ -281,7 +281,8 @@ TEST_CASE("Moisture models from physical inputs: derived parameters, round trip,
         "moisture.moisture_pct");
 }
 
-TEST_CASE("Grading numbers of the named mixtures reproduce report Table 16", "[scene_json]") {
+TEST_CASE("Grading numbers of the named mixtures reproduce report Table 16",
+          "[service][scene_json]") {
   using wetbase::sim::mixture_gradation;
   using wetbase::sim::named_mixture;
   const double unknown[3] = {NAN, NAN, NAN};
@@ -319,7 +320,7 @@ TEST_CASE("Grading numbers of the named mixtures reproduce report Table 16", "[s
 }
 
 TEST_CASE("calib's grading numbers take fines not analysed as NaN, not as an error",
-          "[scene_json]") {
+          "[service][scene_json]") {
   wetbase::calib::SieveAnalysis s{{100, 85, 39, 35, NAN, NAN, NAN}};
   const auto g = wetbase::calib::grading_numbers(s);
   CHECK(g.coarse == Approx(2.59).epsilon(1e-12));

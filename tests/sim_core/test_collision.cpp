@@ -54,7 +54,8 @@ Collision head_on(double v, double alpha, double steps_per_contact) {
 
 }  // namespace
 
-TEST_CASE("head-on collision: Hertz contact duration and energy (alpha = 0)", "[collision]") {
+TEST_CASE("head-on collision: Hertz contact duration and energy (alpha = 0)",
+          "[engine][collision]") {
   const double r = 0.005, m = sphere_mass_kg(kGranite, r);
   const double e_eff = mix_materials(kGranite, kGranite).effective_youngs_modulus_Pa;
   for (double v : {0.1, 1.0, 5.0}) {
@@ -81,7 +82,7 @@ TEST_CASE("head-on collision: Hertz contact duration and energy (alpha = 0)", "[
   }
 }
 
-TEST_CASE("restitution for alpha = 0.07 is independent of impact speed", "[collision]") {
+TEST_CASE("restitution for alpha = 0.07 is independent of impact speed", "[engine][collision]") {
   double lo = 1e9, hi = 0.0;
   for (double v : {0.1, 0.3, 1.0, 2.0, 5.0}) {
     const Collision c = head_on(v, 0.07, 1000.0);
@@ -98,7 +99,7 @@ TEST_CASE("restitution for alpha = 0.07 is independent of impact speed", "[colli
   CHECK(hi < 0.95);
 }
 
-TEST_CASE("a sphere resting on the floor sits at the Hertz static overlap", "[collision]") {
+TEST_CASE("a sphere resting on the floor sits at the Hertz static overlap", "[engine][collision]") {
   const double r = 0.005;
   SceneDef s;
   s.container.has_cylinder = false;
@@ -117,7 +118,7 @@ TEST_CASE("a sphere resting on the floor sits at the Hertz static overlap", "[co
   CHECK(std::abs(w.state().velocity_m_per_s[0].z) < 1e-6);
 }
 
-TEST_CASE("a sliding sphere starts rolling at 5/7 of its speed", "[collision]") {
+TEST_CASE("a sliding sphere starts rolling at 5/7 of its speed", "[engine][collision]") {
   const double r = 0.005, v0 = 1.0, mu = 0.3;
   SceneDef s;
   s.container.has_cylinder = false;
@@ -163,7 +164,7 @@ TEST_CASE("a sliding sphere starts rolling at 5/7 of its speed", "[collision]") 
   CHECK(near_rel(w.state().angular_velocity_rad_per_s[0].y * r, mean_v, 0.02));
 }
 
-TEST_CASE("free fall conserves kinetic plus gravitational energy", "[collision]") {
+TEST_CASE("free fall conserves kinetic plus gravitational energy", "[engine][collision]") {
   SceneDef s = free_space_scene();
   s.gravity_m_per_s2 = {0.0, 0.0, -9.81};
   s.particles = {sphere({0, 0, 1.0}, 0.005, {0.3, 0, 0})};
@@ -178,7 +179,7 @@ TEST_CASE("free fall conserves kinetic plus gravitational energy", "[collision]"
 }
 
 TEST_CASE("a sphere thrown from far off meets the cylinder and the floor, elastically",
-          "[collision][walls]") {
+          "[engine][collision][walls]") {
   // The force pass tests only the particles that were within a skin of the floor or the
   // cylinder when the list was built; this sphere starts 25 mm (12 skins) from both, so it is
   // judged far at the first build and must be taken up at a later one before it arrives. With

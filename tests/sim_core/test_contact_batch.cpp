@@ -101,7 +101,8 @@ std::vector<ScalarResult> run_paths_against_scalar(ContactBatch& batch, std::siz
 
 }  // namespace
 
-TEST_CASE("batched contact kernels equal the scalar kernel bit for bit", "[contact][batch]") {
+TEST_CASE("batched contact kernels equal the scalar kernel bit for bit",
+          "[engine][contact][batch]") {
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   const auto vec = [&](double scale) {
@@ -170,7 +171,8 @@ TEST_CASE("batched contact kernels equal the scalar kernel bit for bit", "[conta
 // Coulomb limit, down to one ulp of history, must come out as the scalar kernel gives it. Three
 // batches: the spring force swept from 0.95 to 1.02 of mu F_n, with a tangential velocity (so that
 // a lane can stick yet be capped), and two of single-ulp steps of the history across the limit.
-TEST_CASE("lanes at the Coulomb limit equal the scalar kernel bit for bit", "[contact][batch]") {
+TEST_CASE("lanes at the Coulomb limit equal the scalar kernel bit for bit",
+          "[engine][contact][batch]") {
   const double dt = 1e-6, mu = 0.4, ri = 0.006, rj = 0.004, overlap = 4e-5;
   const PairCoefficients c = pair_coefficients(kGranite, ri, sphere_mass_kg(kGranite, ri), kGranite,
                                                rj, sphere_mass_kg(kGranite, rj), 0.07);
@@ -234,7 +236,7 @@ TEST_CASE("lanes at the Coulomb limit equal the scalar kernel bit for bit", "[co
 // (force_pass.cpp), so a lane apart, or with coincident centres, must come out as
 // a skipped pair would: no force or torque, and its history cleared. Coincident centres have no
 // normal; they must not turn into NaN.
-TEST_CASE("dry lanes apart or with coincident centres carry nothing", "[contact][batch]") {
+TEST_CASE("dry lanes apart or with coincident centres carry nothing", "[engine][contact][batch]") {
   const PairCoefficients c =
       pair_coefficients(kGranite, 0.006, sphere_mass_kg(kGranite, 0.006), kGranite, 0.004,
                         sphere_mass_kg(kGranite, 0.004), 0.07);
@@ -271,7 +273,8 @@ TEST_CASE("dry lanes apart or with coincident centres carry nothing", "[contact]
   CHECK(batch.normal_z[0] == 0.0);
 }
 
-TEST_CASE("wall lanes hold the scalar wall contact's geometry bit for bit", "[contact][batch]") {
+TEST_CASE("wall lanes hold the scalar wall contact's geometry bit for bit",
+          "[engine][contact][batch]") {
   // The force pass's floor and cylinder lanes (force_pass.cpp): each listed particle
   // is a lane, touching or not. Their geometry must be what floor_contact / cylinder_contact and
   // surface_motion give one particle (what the pass set lane by lane before); a lane out of
@@ -371,7 +374,8 @@ TEST_CASE("wall lanes hold the scalar wall contact's geometry bit for bit", "[co
   }
 }
 
-TEST_CASE("lanes filled by gathers hold what the pair-by-pair copy writes", "[contact][batch]") {
+TEST_CASE("lanes filled by gathers hold what the pair-by-pair copy writes",
+          "[engine][contact][batch]") {
   // gather_pair_inputs_batch (the machine's choice, then each of the AVX-512 and AVX2 gathers,
   // the transposed AVX2 loads and the portable copy that this machine and build can run) against
   // set_motion / set_law_inputs and the pair pass's delta: every batch length from 1 to the
@@ -530,7 +534,7 @@ TEST_CASE("lanes filled by gathers hold what the pair-by-pair copy writes", "[co
 }
 
 TEST_CASE("a batch's results add to the sums as the pair pass's lane-by-lane adds",
-          "[contact][batch]") {
+          "[engine][contact][batch]") {
   // add_pair_results_batch (the AVX-512 transposes where this machine has them, else the
   // portable loop) against Vec3 adds lane by lane, bitwise: every batch length from 1 to the
   // capacity (the masked tail of eight lanes), first particles in runs as the sorted list gives
@@ -602,7 +606,8 @@ TEST_CASE("a batch's results add to the sums as the pair pass's lane-by-lane add
   }
 }
 
-TEST_CASE("summed tangential history is not rotated with the contact (DEMP-3D)", "[contact]") {
+TEST_CASE("summed tangential history is not rotated with the contact (DEMP-3D)",
+          "[engine][contact]") {
   // A sticking contact along x sheared along y, then the normal turns to y (the pair has
   // rolled a quarter turn): the rotated history (PFC) loses its component along the new normal,
   // the summed one (DEMP-3D, report 9.5.1) keeps it and so pushes along the normal.

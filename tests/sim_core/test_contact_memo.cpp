@@ -17,7 +17,7 @@ Vec3 rotate(const Vec3& v, const Vec3& a, double t) {
 }  // namespace
 
 TEST_CASE("tangential force stays fixed relative to a rigidly rotating pair (memo 1.4.4)",
-          "[contact][memo]") {
+          "[engine][contact][memo]") {
   const double r = 0.005, m = sphere_mass_kg(kGranite, r), dt = 1e-6;
   const PairCoefficients c = pair_coefficients(kGranite, r, m, kGranite, r, m, 0.07);
   const double overlap = 1e-5;
@@ -67,7 +67,7 @@ TEST_CASE("tangential force stays fixed relative to a rigidly rotating pair (mem
 }
 
 TEST_CASE("reversing a sliding contact lowers the tangential force at once (memo 1.4.5)",
-          "[contact][memo]") {
+          "[engine][contact][memo]") {
   // Memo: ball on a wall with 1 mm normal overlap, moved horizontally until sliding, then back.
   const double r = 0.005, m = sphere_mass_kg(kGranite, r), dt = 1e-6, mu = 0.3;
   const double overlap = 1e-3;
@@ -103,7 +103,7 @@ TEST_CASE("reversing a sliding contact lowers the tangential force at once (memo
   CHECK(norm(history) == 0.0);
 }
 
-TEST_CASE("Coulomb cap uses the net normal force and vanishes in tension", "[contact]") {
+TEST_CASE("Coulomb cap uses the net normal force and vanishes in tension", "[engine][contact]") {
   const double r = 0.005, m = sphere_mass_kg(kGranite, r);
   const PairCoefficients c = pair_coefficients(kGranite, r, m, kGranite, r, m, 0.0);
   Vec3 history;

@@ -55,7 +55,8 @@ SceneDef busy_scene(Wetting wetting, int threads) {
 
 }  // namespace
 
-TEST_CASE("identical runs give identical state hashes, on 1 and 2 threads", "[determinism]") {
+TEST_CASE("identical runs give identical state hashes, on 1 and 2 threads",
+          "[engine][determinism]") {
   for (Wetting wetting : {Wetting::kDry, Wetting::kSuction, Wetting::kLiquidBridge}) {
     INFO("wetting " << static_cast<int>(wetting));
     World a(busy_scene(wetting, 1)), b(busy_scene(wetting, 1)), c(busy_scene(wetting, 2));
@@ -75,7 +76,7 @@ TEST_CASE("identical runs give identical state hashes, on 1 and 2 threads", "[de
 }
 
 TEST_CASE("re-splitting the threads' work mid-run leaves the results bit-identical",
-          "[determinism]") {
+          "[engine][determinism]") {
   // The balancer re-splits the particles among threads whenever measured times say so; any
   // split must give the one-thread result, cross-pair histories and ghosts included.
   for (Wetting wetting : {Wetting::kDry, Wetting::kLiquidBridge}) {
@@ -101,7 +102,7 @@ TEST_CASE("re-splitting the threads' work mid-run leaves the results bit-identic
   }
 }
 
-TEST_CASE("the balancer's timing window goes on across list builds", "[determinism]") {
+TEST_CASE("the balancer's timing window goes on across list builds", "[engine][determinism]") {
   // A list build re-splits by the work model alone. Were it to restart the window, a run whose
   // list is rebuilt more often than the window's length (a falling column: every 200 steps or
   // so) would never correct the model by the measured times.
@@ -117,7 +118,8 @@ TEST_CASE("the balancer's timing window goes on across list builds", "[determini
   CHECK(two.balance_window_steps() == 0);
 }
 
-TEST_CASE("per-particle active skins leave out no pair that comes into contact", "[determinism]") {
+TEST_CASE("per-particle active skins leave out no pair that comes into contact",
+          "[engine][determinism]") {
   // The force pass visits the listed pairs within the active skin, each particle's share set
   // by its speed; a run whose active skin is its whole Verlet skin (0.004 r_min, under the
   // default active skin) visits every listed pair, whose forces are those of all pairs. The
@@ -153,7 +155,7 @@ TEST_CASE("per-particle active skins leave out no pair that comes into contact",
 }
 
 TEST_CASE("the neighbour list holds every pair within reach, built on any number of threads",
-          "[determinism]") {
+          "[engine][determinism]") {
   // Against the O(n^2) listing of all pairs i < j within reach, in (i, j) order, built on 1 to
   // 7 threads (7 leaves ranges of a few particles, 40 more threads than particles leave empty
   // ranges); a second build carries each surviving pair's history.
@@ -208,7 +210,7 @@ TEST_CASE("the neighbour list holds every pair within reach, built on any number
 }
 
 TEST_CASE("the split's cross pairs and ghosts are those of the listed pairs across blocks",
-          "[determinism]") {
+          "[engine][determinism]") {
   // What bench reports as the cost of the split, recounted from the list and the blocks.
   World one(busy_scene(Wetting::kDry, 1)), three(busy_scene(Wetting::kDry, 3));
   one.run_steps(500);
@@ -240,7 +242,7 @@ TEST_CASE("the split's cross pairs and ghosts are those of the listed pairs acro
   CHECK(three.active_cross_pair_count() < three.active_pair_count());
 }
 
-TEST_CASE("a restored checkpoint continues bit-identically", "[determinism][checkpoint]") {
+TEST_CASE("a restored checkpoint continues bit-identically", "[engine][determinism][checkpoint]") {
   for (Wetting wetting : {Wetting::kDry, Wetting::kSuction, Wetting::kLiquidBridge}) {
     INFO("wetting " << static_cast<int>(wetting));
     const std::string path =
@@ -259,7 +261,7 @@ TEST_CASE("a restored checkpoint continues bit-identically", "[determinism][chec
   }
 }
 
-TEST_CASE("damaged or mismatched checkpoints are refused with a reason", "[checkpoint]") {
+TEST_CASE("damaged or mismatched checkpoints are refused with a reason", "[engine][checkpoint]") {
   const std::string path = scratch_path("bad.ckpt");
   World w(busy_scene(Wetting::kDry, 1));
   w.run_steps(10);
@@ -304,7 +306,8 @@ void write_signed(const std::string& path, std::vector<char> data) {
 
 }  // namespace
 
-TEST_CASE("checkpoints refused after reading starts leave the world untouched", "[checkpoint]") {
+TEST_CASE("checkpoints refused after reading starts leave the world untouched",
+          "[engine][checkpoint]") {
   const std::string good = scratch_path("good.ckpt"), bad = scratch_path("tampered.ckpt");
   World w(busy_scene(Wetting::kDry, 1));
   w.run_steps(10);

@@ -7,7 +7,7 @@
 
 using namespace wetbase::test;
 
-TEST_CASE("disc contacts on face, rim, outer and inner side", "[geometry]") {
+TEST_CASE("disc contacts on face, rim, outer and inner side", "[engine][geometry]") {
   BodyDef d;
   d.outer_radius_m = 0.1;
   d.inner_radius_m = 0.02;
@@ -40,7 +40,7 @@ TEST_CASE("disc contacts on face, rim, outer and inner side", "[geometry]") {
   CHECK(body_contact(d, z, {0.3, 0, z}, r, 0).overlap_m < -1.0);
 }
 
-TEST_CASE("cone-rod contacts on tip sphere, flank and rod", "[geometry]") {
+TEST_CASE("cone-rod contacts on tip sphere, flank and rod", "[engine][geometry]") {
   BodyDef c;
   c.shape = BodyShape::kConeRod;
   c.rod_radius_m = 0.01;
@@ -71,7 +71,7 @@ TEST_CASE("cone-rod contacts on tip sphere, flank and rod", "[geometry]") {
   CHECK(s.normal.y == Approx(1.0));
 }
 
-TEST_CASE("container floor and cylinder wall", "[geometry]") {
+TEST_CASE("container floor and cylinder wall", "[engine][geometry]") {
   ContainerDef box;
   box.cylinder_radius_m = 0.13;
   SurfaceContact s = floor_contact(box, {0, 0, 0.004}, 0.005);
@@ -81,7 +81,7 @@ TEST_CASE("container floor and cylinder wall", "[geometry]") {
   CHECK(s.normal.y == Approx(1.0));
 }
 
-TEST_CASE("a body falls freely, then carries its load history", "[geometry][bodies]") {
+TEST_CASE("a body falls freely, then carries its load history", "[engine][geometry][bodies]") {
   SceneDef s = free_space_scene();
   s.gravity_m_per_s2 = {0, 0, -9.81};
   s.particles = {sphere({5, 5, 5}, 0.005)};  // far from the body
@@ -106,7 +106,8 @@ TEST_CASE("a body falls freely, then carries its load history", "[geometry][bodi
   CHECK(body_load_N(w.model().scene.bodies[0], 0.05) == 0.0);
 }
 
-TEST_CASE("a body meets the particles below it however it comes down", "[geometry][bodies]") {
+TEST_CASE("a body meets the particles below it however it comes down",
+          "[engine][geometry][bodies]") {
   // The force pass visits only the particles listed as near the lowest body, and lists them
   // again when a body has gone half a skin below where they were listed. Three granite spheres
   // (r = 5 mm, tops at 0, -0.4 and -0.8 mm: several skins of 0.25 mm apart) lie apart in free

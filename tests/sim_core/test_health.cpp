@@ -5,7 +5,7 @@
 
 using namespace wetbase::test;
 
-TEST_CASE("a too-large explicit step stops the run with a useful message", "[health]") {
+TEST_CASE("a too-large explicit step stops the run with a useful message", "[engine][health]") {
   const double r = 0.005;
   SceneDef s = free_space_scene();
   s.particles = {sphere({0, 0, 0}, r, {1, 0, 0}), sphere({2 * r + 1e-4, 0, 0}, r, {-1, 0, 0})};
@@ -37,7 +37,7 @@ TEST_CASE("a too-large explicit step stops the run with a useful message", "[hea
   }
 }
 
-TEST_CASE("the automatic step keeps a violent impact stable", "[health]") {
+TEST_CASE("the automatic step keeps a violent impact stable", "[engine][health]") {
   const double r = 0.005;
   SceneDef s = free_space_scene();
   s.particles = {sphere({0, 0, 0}, r, {5, 0, 0}), sphere({2 * r + 1e-4, 0, 0}, r, {-5, 0, 0})};
@@ -48,13 +48,13 @@ TEST_CASE("the automatic step keeps a violent impact stable", "[health]") {
   CHECK(w.last_health().max_overlap_fraction < 0.1);
 }
 
-TEST_CASE("a scene that starts deeply overlapped is rejected at load time", "[health]") {
+TEST_CASE("a scene that starts deeply overlapped is rejected at load time", "[engine][health]") {
   SceneDef s = free_space_scene();
   s.particles = {sphere({0, 0, 0}, 0.005), sphere({0.008, 0, 0}, 0.005)};  // 40 % overlap
   CHECK_THROWS_WITH(World(s), Catch::Contains("particles 0 and 1"));
 }
 
-TEST_CASE("scene validation names the field and the allowed range", "[health]") {
+TEST_CASE("scene validation names the field and the allowed range", "[engine][health]") {
   SceneDef s = free_space_scene();
   s.particles = {sphere({0, 0, 0}, -0.005)};
   CHECK_THROWS_WITH(World(s), Catch::Contains("particles[0].radius_m") && Catch::Contains("> 0"));
@@ -71,7 +71,8 @@ TEST_CASE("scene validation names the field and the allowed range", "[health]") 
 // apart, with two pairs overlapping by exactly the same fraction (the centres' differences are
 // powers of two, so both distances round alike), one among the first particles and one among
 // the last, in the other thread's block.
-TEST_CASE("the health check names the same worst contact on one thread and two", "[health]") {
+TEST_CASE("the health check names the same worst contact on one thread and two",
+          "[engine][health]") {
   const double r = 0.005;
   const auto row = [&](int threads, bool first_pair_overlaps) {
     SceneDef s = free_space_scene();

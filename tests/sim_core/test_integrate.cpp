@@ -82,7 +82,7 @@ Reference reference_kick_drift(const Particles& p, std::size_t begin, std::size_
 }  // namespace
 
 TEST_CASE("the kick and drift equal velocity Verlet's per-particle formulas bit for bit",
-          "[integrate]") {
+          "[engine][integrate]") {
   const double dt = 1e-6;
   // Ranges whose starts and lengths leave every remainder of four to the scalar tail.
   const std::size_t n = 37;
@@ -133,7 +133,8 @@ TEST_CASE("the kick and drift equal velocity Verlet's per-particle formulas bit 
   }
 }
 
-TEST_CASE("the kick and drift test each particle against its own filter limit", "[integrate]") {
+TEST_CASE("the kick and drift test each particle against its own filter limit",
+          "[engine][integrate]") {
   // The active skin's share differs per particle (by its speed, World::choose_active_skins), so
   // the filter test compares each particle with its own limit: at every particle's own
   // displacement nothing is flagged, and one ulp below for one particle flags exactly that one,
@@ -181,7 +182,7 @@ TEST_CASE("the kick and drift test each particle against its own filter limit", 
 }
 
 TEST_CASE("the second half kick equals velocity Verlet's per-particle formulas bit for bit",
-          "[integrate]") {
+          "[engine][integrate]") {
   // half_kick (the AVX2 rows of four particles, read from the padded sums, and the scalar
   // tail) against the kick written out per particle: the velocities and spins of the range
   // change, nothing else does.

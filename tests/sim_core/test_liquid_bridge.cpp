@@ -78,7 +78,7 @@ double report_eq12_volume(double R, double s, double phi) {
 }  // namespace
 
 TEST_CASE("Liquid bridge volume: closed form, quadrature and the report's eq 12 agree",
-          "[moisture][bridge]") {
+          "[engine][moisture][bridge]") {
   for (double phi : {0.05, 0.2, 0.5}) {
     for (double s : {0.0, 0.01, 0.05}) {
       const double v = bridge_volume_m3(1.0, s, phi, 0.0);
@@ -98,7 +98,7 @@ TEST_CASE("Liquid bridge volume: closed form, quadrature and the report's eq 12 
 }
 
 TEST_CASE("Liquid bridge force: eq 9 exactly from the bridge shape that holds the volume",
-          "[moisture][bridge]") {
+          "[engine][moisture][bridge]") {
   // The gorge method: surface tension around the neck plus the Laplace pressure
   // gamma (1/r1 - 1/r2) on its area, 2 pi gamma r2 + pi r2^2 gamma (1/r1 - 1/r2), which is
   // eq 9's pi gamma r2 (r1 + r2) / r1; r1 and r2 by eqs 10-11 written out here, at the phi
@@ -124,7 +124,7 @@ TEST_CASE("Liquid bridge force: eq 9 exactly from the bridge shape that holds th
 }
 
 TEST_CASE("Liquid bridge force: pendular-ring limit 2 pi gamma R cos(theta)",
-          "[moisture][bridge]") {
+          "[engine][moisture][bridge]") {
   // At contact the force tends to 2 pi gamma R cos(theta) as V -> 0; the toroid's leading
   // correction is of the order of the half-filling angle phi (here 0.03 to 0.09 rad).
   for (double theta : {0.0, 0.3}) {
@@ -142,7 +142,7 @@ TEST_CASE("Liquid bridge force: pendular-ring limit 2 pi gamma R cos(theta)",
 }
 
 TEST_CASE("Liquid bridge force against Willett (2000) and Rabinovich (2005)",
-          "[moisture][bridge]") {
+          "[engine][moisture][bridge]") {
   // Regression bounds, not derived ones: the toroidal meridian approximates the Laplace-Young
   // profile and Willett's and Rabinovich's forms are fits to it, none with an accuracy stated
   // here to derive a bound from. Measured (this code, up to half the rupture gap): the toroid
@@ -176,7 +176,7 @@ TEST_CASE("Liquid bridge force against Willett (2000) and Rabinovich (2005)",
   }
 }
 
-TEST_CASE("Liquid bridge table is within 0.5 % of the direct solve", "[moisture][bridge]") {
+TEST_CASE("Liquid bridge table is within 0.5 % of the direct solve", "[engine][moisture][bridge]") {
   // A class5-like radius range (3.15 to 12.1 mm) and the report's kind of volumes.
   for (double volume : {5e-9, 4e-8}) {  // V/R^3 from 0.003 to 1.3
     const LiquidBridgeTable table(volume, 0.0, 3.15e-3, 12.1e-3);
@@ -223,7 +223,7 @@ TEST_CASE("Liquid bridge table is within 0.5 % of the direct solve", "[moisture]
 }
 
 TEST_CASE("Water distribution: V_br N_b = V_w and S_cr consistent with V_br",
-          "[moisture][bridge]") {
+          "[engine][moisture][bridge]") {
   // A simple cubic lattice of 10 mm spheres 2 mm apart: 3 bonds per interior sphere along the
   // axes at gap 2 mm, the next shell (face diagonals) at gap 8.3 mm.
   std::vector<Vec3> x;
@@ -258,7 +258,7 @@ TEST_CASE("Water distribution: V_br N_b = V_w and S_cr consistent with V_br",
 }
 
 TEST_CASE("Liquid bridges in the engine pull two spheres with the tabulated force",
-          "[moisture][bridge]") {
+          "[engine][moisture][bridge]") {
   // Two 10 mm spheres, 1 mm gap, gravity off: each feels the eq 9 force of the Derjaguin radius.
   SceneDef s = free_space_scene();
   s.particles = {sphere({0.0, 0.0, 0.0}, 0.010), sphere({0.021, 0.0, 0.0}, 0.010)};
@@ -277,7 +277,7 @@ TEST_CASE("Liquid bridges in the engine pull two spheres with the tabulated forc
 }
 
 TEST_CASE("Liquid bridges: the batched gap forces equal force_N bit for bit",
-          "[moisture][bridge]") {
+          "[engine][moisture][bridge]") {
   // The pair pass evaluates the gap pairs of a batch in one vectorised call (the machine's
   // widest clone runs here). Random pairs over the whole gap range and past rupture, radii
   // inside and outside the table's range, and a one-size table, in batches of every length
@@ -315,7 +315,7 @@ TEST_CASE("Liquid bridges: the batched gap forces equal force_N bit for bit",
 TEST_CASE(
     "Liquid bridges: a touching pair takes the force of s = 0, cached per pair and renewed "
     "with the law",
-    "[moisture][bridge]") {
+    "[engine][moisture][bridge]") {
   // The contact force depends on the radii alone; World evaluates it at each list build
   // instead of at each step (NeighborList::moisture_contact_force_N).
   const LiquidBridgeMoisture small = liquid_bridge_law(7.56, 2e-8, 0.0, 0.004, 0.012);

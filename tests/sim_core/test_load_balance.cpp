@@ -29,7 +29,7 @@ double mean(const std::vector<double>& v) {
 }
 }  // namespace
 
-TEST_CASE("a few preempted steps do not move the threads' split", "[balance]") {
+TEST_CASE("a few preempted steps do not move the threads' split", "[engine][balance]") {
   // Both blocks take 330 us a step, but block 0 lost its core for 3.4 ms in 6 steps of the
   // window (as the VM does a few times a second). By the window's mean block 0 would be 2.7 %
   // over the two blocks' mean, beyond the threshold; by the median it is not.
@@ -42,7 +42,8 @@ TEST_CASE("a few preempted steps do not move the threads' split", "[balance]") {
       rebalance_corrections(samples, {1.0, 1.0}, kThreshold, kRebalanceMinSamples).has_value());
 }
 
-TEST_CASE("a lasting imbalance scales each block's cost rate by its measured rate", "[balance]") {
+TEST_CASE("a lasting imbalance scales each block's cost rate by its measured rate",
+          "[engine][balance]") {
   // Block 0 takes 345 us a step and block 1 325 us at equal modeled cost: the corrections are
   // each block's median rate over their mean, 345/335 and 325/335 (the medians of the
   // alternating samples are their upper values, the same factor for both, which cancels).
@@ -55,7 +56,7 @@ TEST_CASE("a lasting imbalance scales each block's cost rate by its measured rat
   CHECK((*correction)[1] == Approx(325.0 / 335.0).epsilon(1e-12));
 }
 
-TEST_CASE("the balancer weighs each block's rate by its modeled cost", "[balance]") {
+TEST_CASE("the balancer weighs each block's rate by its modeled cost", "[engine][balance]") {
   // Block 0 holds twice the modeled work at half the rate per unit: its predicted step, 340 us,
   // is 1.5 % over the mean of 340 and 330 us, within the threshold, so the split stays. Were
   // the rates compared unweighted (170 against 330 us per unit) it would move.
@@ -72,7 +73,7 @@ TEST_CASE("the balancer weighs each block's rate by its modeled cost", "[balance
   CHECK((*correction)[1] == Approx(330.0 / 230.0).epsilon(1e-12));
 }
 
-TEST_CASE("a window with too few timed steps leaves the split alone", "[balance]") {
+TEST_CASE("a window with too few timed steps leaves the split alone", "[engine][balance]") {
   std::vector<std::vector<double>> samples{steady(345e-6), steady(325e-6)};
   samples[1].resize(kRebalanceMinSamples - 1);  // block 1 was timed in fewer than half the steps
   CHECK_FALSE(

@@ -13,7 +13,7 @@ bool within(double got, double want, double rel) {
 }
 }  // namespace
 
-TEST_CASE("pair coefficients reproduce report Table 3", "[material]") {
+TEST_CASE("pair coefficients reproduce report Table 3", "[engine][material]") {
   // Table 3: granite spheres of 7 mm and 22 mm *diameter*, alpha 0.07.
   struct Row {
     double d1_mm, d2_mm, kn, kt, eta_n, eta_t;
@@ -40,7 +40,7 @@ TEST_CASE("pair coefficients reproduce report Table 3", "[material]") {
   }
 }
 
-TEST_CASE("pair coefficients reproduce the memo's two-sphere example", "[material]") {
+TEST_CASE("pair coefficients reproduce the memo's two-sphere example", "[engine][material]") {
   // Memo 1.4.1: two 10 mm granite spheres; k_n 9.89e8, k_t 1.36e9, gamma_n 57.98, gamma_t 68.00.
   const double r = 0.005, m = sphere_mass_kg(kGranite, r);
   CHECK(within(m, 1.388e-3, 0.001));
@@ -59,7 +59,7 @@ TEST_CASE("pair coefficients reproduce the memo's two-sphere example", "[materia
   CHECK(within(mix.effective_shear_modulus_Pa, 3.408e9, 1e-3));
 }
 
-TEST_CASE("a wall has infinite radius and mass (memo eq 17)", "[material]") {
+TEST_CASE("a wall has infinite radius and mass (memo eq 17)", "[engine][material]") {
   const double r = 0.005, m = sphere_mass_kg(kGranite, r);
   const PairCoefficients wall =
       pair_coefficients(kGranite, r, m, kSteel, kInfinite, kInfinite, 0.07);

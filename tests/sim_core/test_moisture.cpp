@@ -7,7 +7,7 @@
 using namespace wetbase::test;
 
 TEST_CASE("exponential (PFC) law: F_max in contact, exponential decay, cutoff at 2 S_cr",
-          "[moisture]") {
+          "[engine][moisture]") {
   const ExponentialMoisture law{0.02, 0.005, 0.0005};  // 20 mN, R_m 5 mm, S_cr 0.5 mm
   CHECK(law.force_N(1e-6, 0.005, 0.005) == 0.02);
   CHECK(law.force_N(0.0, 0.005, 0.005) == Approx(0.02).epsilon(1e-15));
@@ -20,7 +20,8 @@ TEST_CASE("exponential (PFC) law: F_max in contact, exponential decay, cutoff at
   CHECK(law.max_range_m(0.01) == 1e-3);
 }
 
-TEST_CASE("exponential law: R_m left at 0 is the particles' volume-averaged radius", "[moisture]") {
+TEST_CASE("exponential law: R_m left at 0 is the particles' volume-averaged radius",
+          "[engine][moisture]") {
   // Two spheres of 4 and 8 mm, 0.5 mm apart: sum r^4 / sum r^3 = (4^4 + 8^4) / (4^3 + 8^3) mm
   // = 4352 / 576 mm = 7.5556 mm, the PFC scripts' am_volrad (report Fig 106).
   const double r1 = 0.004, r2 = 0.008, gap = 0.5e-3;
@@ -47,7 +48,8 @@ TEST_CASE("exponential law: R_m left at 0 is the particles' volume-averaged radi
       World(s), Catch::Contains("moisture.bulk_radius_m") && Catch::Contains(">= 0 and finite"));
 }
 
-TEST_CASE("suction law: F_max = tau pi R0^2, exp(-s / R0), rupture at 2 s = R0", "[moisture]") {
+TEST_CASE("suction law: F_max = tau pi R0^2, exp(-s / R0), rupture at 2 s = R0",
+          "[engine][moisture]") {
   const SuctionMoisture law{114e3};  // report's 114 kPa model suction
   const double r1 = 0.004, r2 = 0.006, r0 = 0.005;
   const double f_max = 114e3 * std::numbers::pi * r0 * r0;
@@ -61,7 +63,7 @@ TEST_CASE("suction law: F_max = tau pi R0^2, exp(-s / R0), rupture at 2 s = R0",
 }
 
 TEST_CASE("the engine applies the moisture force across a gap and only within range",
-          "[moisture]") {
+          "[engine][moisture]") {
   const double r = 0.005;
   for (double gap : {0.5e-3, 4.9e-3, 5.1e-3}) {
     SceneDef s = free_space_scene();
@@ -76,7 +78,7 @@ TEST_CASE("the engine applies the moisture force across a gap and only within ra
   }
 }
 
-TEST_CASE("a dry scene carries no moisture range in its neighbour list", "[moisture]") {
+TEST_CASE("a dry scene carries no moisture range in its neighbour list", "[engine][moisture]") {
   SceneDef s = free_space_scene();
   // 3 mm gap: beyond the dry skin (0.4 x 5 mm = 2 mm), inside the suction range (R0 = 5 mm).
   s.particles = {sphere({0, 0, 0}, 0.005), sphere({0.013, 0, 0}, 0.005)};

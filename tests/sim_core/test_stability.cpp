@@ -5,8 +5,8 @@
 #include <cmath>
 #include <random>
 
-#include "sim_core/virtual_tests/generate.hpp"
 #include "sim_core/moisture.hpp"
+#include "sim_core/virtual_tests/generate.hpp"
 #include "tests/sim_core/fixtures.hpp"
 
 using namespace wetbase::test;
@@ -58,7 +58,7 @@ SceneDef small_drop(std::uint32_t count, std::uint64_t seed) {
 
 }  // namespace
 
-TEST_CASE("The automatic step keeps stiff, small and fast contacts stable", "[stability]") {
+TEST_CASE("The automatic step keeps stiff, small and fast contacts stable", "[engine][stability]") {
   for (const Pair& p : kPairs) {
     // 2 m/s is the design speed of the automatic step; 10 m/s is five times it (the step is
     // not told). Without damping the collision must give back its kinetic energy: the Verlet
@@ -88,7 +88,7 @@ TEST_CASE("The automatic step keeps stiff, small and fast contacts stable", "[st
   }
 }
 
-TEST_CASE("Extreme moisture and friction stay finite on a settling bed", "[stability]") {
+TEST_CASE("Extreme moisture and friction stay finite on a settling bed", "[engine][stability]") {
   // 60 granite spheres dropped into a 60 mm cylinder with suction 10x the report's largest
   // (2500 kPa) at friction 0, 1 and 0.4, and liquid bridges at 20 % moisture: no health stop,
   // overlaps below 10 %, and no particle faster than the moisture force can make it (2500 kPa
@@ -128,7 +128,8 @@ TEST_CASE("Extreme moisture and friction stay finite on a settling bed", "[stabi
   CHECK_THROWS_WITH(liquid_bridge_law(dry, x, r, m, d), Catch::Contains("(0, 100] %"));
 }
 
-TEST_CASE("A particle starting 10 % overlapped is pushed apart without blow-up", "[stability]") {
+TEST_CASE("A particle starting 10 % overlapped is pushed apart without blow-up",
+          "[engine][stability]") {
   // 10 % of the radius is the health limit; at load the scene is accepted (the check is
   // "more than 10 %"), and the pair separates with the energy the overlap stored, no more. The
   // release is violent, each sphere leaves at 40 m/s (an 80 m/s impact run backwards, 40x the
@@ -146,7 +147,7 @@ TEST_CASE("A particle starting 10 % overlapped is pushed apart without blow-up",
 }
 
 TEST_CASE("Energy of a closed undamped frictionless bed: bounded error scaling as dt^2",
-          "[stability][energy]") {
+          "[engine][stability][energy]") {
   // 80 spheres falling into a cylinder (closed by gravity: none climbs back to its start),
   // alpha 0, mu 0 everywhere: kinetic + gravitational + Hertz potential is conserved up to the
   // integrator's error. Measured over the first 0.03 s (the first impacts on the floor and

@@ -13,7 +13,7 @@
 using wetbase::sim::ThreadTeam;
 
 TEST_CASE("a thread team runs every member once per pass and publishes its writes",
-          "[thread-team]") {
+          "[engine][thread-team]") {
   for (std::size_t members : {1u, 2u, 3u, 8u}) {
     INFO(members << " member(s)");
     ThreadTeam team(members);
@@ -42,7 +42,7 @@ TEST_CASE("a thread team runs every member once per pass and publishes its write
   }
 }
 
-TEST_CASE("a thread team's members wake after sleeping past their spin", "[thread-team]") {
+TEST_CASE("a thread team's members wake after sleeping past their spin", "[engine][thread-team]") {
   ThreadTeam team(2);
   std::vector<int> seen(2, 0);
   for (int pass = 1; pass <= 3; ++pass) {
@@ -63,7 +63,7 @@ TEST_CASE("a thread team's members wake after sleeping past their spin", "[threa
 }
 
 TEST_CASE("a thread team rethrows the lowest throwing member's exception after all returned",
-          "[thread-team]") {
+          "[engine][thread-team]") {
   ThreadTeam team(3);
   std::atomic<int> returned{0};
   const auto task = [&](std::size_t m) {

@@ -43,23 +43,25 @@ void check_law(Law law) {
 
 }  // namespace
 
-TEST_CASE("golden: dry law forces and torques match the committed values", "[golden]") {
+TEST_CASE("golden: dry law forces and torques match the committed values", "[engine][golden]") {
   check_law(Law::kDry);
 }
 
-TEST_CASE("golden: exponential law forces and torques match the committed values", "[golden]") {
+TEST_CASE("golden: exponential law forces and torques match the committed values",
+          "[engine][golden]") {
   check_law(Law::kExponential);
 }
 
-TEST_CASE("golden: suction law forces and torques match the committed values", "[golden]") {
+TEST_CASE("golden: suction law forces and torques match the committed values", "[engine][golden]") {
   check_law(Law::kSuction);
 }
 
-TEST_CASE("golden: liquid-bridge law forces and torques match the committed values", "[golden]") {
+TEST_CASE("golden: liquid-bridge law forces and torques match the committed values",
+          "[engine][golden]") {
   check_law(Law::kLiquidBridge);
 }
 
-TEST_CASE("golden: the configuration holds every kind of contact", "[golden]") {
+TEST_CASE("golden: the configuration holds every kind of contact", "[engine][golden]") {
   // So that the files test every term: pairs, floor, cylinder and both bodies in contact at
   // t = 0, every particle moving and spinning, and for each wet law pairs that attract across
   // a gap.
@@ -84,7 +86,7 @@ TEST_CASE("golden: the configuration holds every kind of contact", "[golden]") {
   }
 }
 
-TEST_CASE("golden: three threads give the one-thread values bit for bit", "[golden]") {
+TEST_CASE("golden: three threads give the one-thread values bit for bit", "[engine][golden]") {
   for (Law law : kLaws) {
     INFO("law " << law_name(law));
     const Comparison cmp = compare(evaluate(configuration(), law, 1),
@@ -95,7 +97,8 @@ TEST_CASE("golden: three threads give the one-thread values bit for bit", "[gold
   }
 }
 
-TEST_CASE("golden: a small change of any law's coefficient fails the comparison", "[golden]") {
+TEST_CASE("golden: a small change of any law's coefficient fails the comparison",
+          "[engine][golden]") {
   // The tolerance is not so loose that a real change of a law passes (README.md).
   for (const Perturbation& p : perturbations()) {
     INFO(p.coefficient << " times 1 + " << p.relative << " (" << law_name(p.law) << " law)");

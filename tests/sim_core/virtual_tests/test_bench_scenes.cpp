@@ -2,9 +2,9 @@
 // instruments on a settled bed, loaded by their pulses, and bit-identical on 1 and 2 threads.
 #include <catch2/catch.hpp>
 
+#include "sim_core/rigid_bodies.hpp"
 #include "sim_core/virtual_tests/measure.hpp"
 #include "sim_core/virtual_tests/named_scenes.hpp"
-#include "sim_core/rigid_bodies.hpp"
 #include "tests/sim_core/fixtures.hpp"
 
 using namespace wetbase::sim;
@@ -34,7 +34,8 @@ void run_to(World& w, double time_s) {
 
 }  // namespace
 
-TEST_CASE("bench lwd-cycle: the report's plate rests on the bed and carries its load", "[bench]") {
+TEST_CASE("bench lwd-cycle: the report's plate rests on the bed and carries its load",
+          "[virtual-tests][bench]") {
   const World& bed = settled_bed();
   World w(lwd_cycle_scene(bed));
   REQUIRE(w.model().scene.bodies.size() == 1);
@@ -59,7 +60,7 @@ TEST_CASE("bench lwd-cycle: the report's plate rests on the bed and carries its 
 }
 
 TEST_CASE("bench dcp-blow: the cone takes the 105 kN blow's impulse, less what the bed resists",
-          "[bench]") {
+          "[virtual-tests][bench]") {
   const World& bed = settled_bed();
   World w(dcp_blow_scene(bed));
   REQUIRE(w.model().scene.bodies.size() == 1);
@@ -84,7 +85,8 @@ TEST_CASE("bench dcp-blow: the cone takes the 105 kN blow's impulse, less what t
   CHECK(w.state().bodies[0].z_m < z_before);
 }
 
-TEST_CASE("bench instrument scenes give the same state on 1 and 2 threads", "[bench]") {
+TEST_CASE("bench instrument scenes give the same state on 1 and 2 threads",
+          "[virtual-tests][bench]") {
   const World& bed = settled_bed();
   for (int scene = 0; scene < 2; ++scene) {
     std::uint64_t hash[2] = {0, 0};

@@ -59,7 +59,8 @@ std::size_t pairs_across_half(const std::vector<ParticleDef>& p) {
 
 }  // namespace
 
-TEST_CASE("A wide bed comes left of the axis first then in slabs along x", "[generate]") {
+TEST_CASE("A wide bed comes left of the axis first then in slabs along x",
+          "[virtual-tests][generate]") {
   const double center_x_m = GENERATE(0.0, 0.013);
   const GeneratedParticles g = column(0.1, center_x_m, 7);
   const std::vector<ParticleDef>& p = g.particles;
@@ -85,7 +86,8 @@ TEST_CASE("A wide bed comes left of the axis first then in slabs along x", "[gen
   CHECK(monotone);
 }
 
-TEST_CASE("Generated neighbours sit close together in the particle order", "[generate]") {
+TEST_CASE("Generated neighbours sit close together in the particle order",
+          "[virtual-tests][generate]") {
   const GeneratedParticles g = column(0.1, 0.0, 11);
   const std::vector<ParticleDef>& p = g.particles;
   // Index distance over the pairs closer than 3 radii. In a random order |i - j| of a pair has
@@ -103,7 +105,7 @@ TEST_CASE("Generated neighbours sit close together in the particle order", "[gen
   CHECK(static_cast<double>(distance[distance.size() * 9 / 10]) < 0.68 * n / 2.0);
 }
 
-TEST_CASE("Each bed's order halves it across its smaller section", "[generate]") {
+TEST_CASE("Each bed's order halves it across its smaller section", "[virtual-tests][generate]") {
   // The same particles in the other order, from sort_spatially itself: the generator must
   // have picked the order with fewer pairs across the halves. The sections differ by 1.8x
   // (wide: pi R^2 against 2 R H of the loose 89 mm column) and 20x (tall: 2 R H of the loose

@@ -101,7 +101,7 @@ std::string fresh_dir(const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("LWD and DCP load histories are the report's triangles", "[procedures]") {
+TEST_CASE("LWD and DCP load histories are the report's triangles", "[virtual-tests][procedures]") {
   // Report 4.2.4: 0 -> 6.28 kN in 20 ms -> 0 in the next 20 ms, then zero.
   BodyDef plate;
   plate.load = pulse_load(LwdDef{}.pulse, 1.0);
@@ -126,7 +126,8 @@ TEST_CASE("LWD and DCP load histories are the report's triangles", "[procedures]
   CHECK(impulse == Approx(5.25).epsilon(1e-4));  // midpoint rule on a kinked triangle
 }
 
-TEST_CASE("E_LWD from the mean peak deflection reproduces report Table 13", "[procedures]") {
+TEST_CASE("E_LWD from the mean peak deflection reproduces report Table 13",
+          "[virtual-tests][procedures]") {
   // The report prints Delta to 3 figures: +/- 0.5 um of 137 um is 0.37 %, so 0.5 % covers the
   // rounding of both columns. sigma = 6.28 kN / (pi 0.1^2) = 0.1999 MPa.
   const LwdDef lwd;
@@ -141,7 +142,8 @@ TEST_CASE("E_LWD from the mean peak deflection reproduces report Table 13", "[pr
   CHECK(lwd_modulus_MPa(half, 137.0) == Approx(0.5 * lwd_modulus_MPa(lwd, 137.0)).epsilon(1e-12));
 }
 
-TEST_CASE("Sieve analysis of a DEM mixture: coarse classes, implicit fines", "[procedures]") {
+TEST_CASE("Sieve analysis of a DEM mixture: coarse classes, implicit fines",
+          "[virtual-tests][procedures]") {
   // The grading numbers of report Table 16 from it: tests/service/test_scene_json.cpp.
   const double unknown[3] = {NAN, NAN, NAN};
   // class5: 22, 13 and 7 mm at 15, 46 and 39 % by volume; a class passes when its mean does.
@@ -165,7 +167,7 @@ TEST_CASE("Sieve analysis of a DEM mixture: coarse classes, implicit fines", "[p
 }
 
 TEST_CASE("Solid fraction of a simple cubic lattice is pi/6 at layer boundaries and mid-layer",
-          "[procedures]") {
+          "[virtual-tests][procedures]") {
   // Columns of touching spheres (spacing 2r) inside a cylinder. Cut at a layer boundary or
   // through the centres of a layer (caps of exactly half a sphere), each column holds
   // h / (2 r) spheres' worth of volume, so the fraction is ncol (2r)^2 (pi/6) / (pi R^2).
@@ -208,7 +210,7 @@ TEST_CASE("Solid fraction of a simple cubic lattice is pi/6 at layer boundaries 
 }
 
 TEST_CASE("Settle monitor: a resting sphere settles, a falling one does not, bodies count",
-          "[procedures]") {
+          "[virtual-tests][procedures]") {
   SceneDef s;
   s.particles.push_back(sphere({0, 0, 0.005}, 0.005));
   BodyDef disc;
@@ -247,7 +249,7 @@ TEST_CASE("Settle monitor: a resting sphere settles, a falling one does not, bod
 }
 
 TEST_CASE("LWD: phases end by their rules, the specimen is cached, and a resumed run matches",
-          "[procedures][slow]") {
+          "[virtual-tests][procedures][slow]") {
   const ProcedureDef def = tiny_procedure(TestKind::kLwd);
   RunControl control;
   control.cache_dir = fresh_dir("lwd-cache");
@@ -316,7 +318,7 @@ TEST_CASE("LWD: phases end by their rules, the specimen is cached, and a resumed
 }
 
 TEST_CASE("A hold after the LWD: the specimen stays at rest, and a hold resumes or extends a run",
-          "[procedures][slow]") {
+          "[virtual-tests][procedures][slow]") {
   // The long-run check of issue [accuracy] at unit-test size: after the cycles the plate rests
   // unloaded for 0.6 s (two segments, 0.5 + 0.1 s). A damped bed at rest under gravity must
   // not gain kinetic energy nor creep; the hold must not change what the cycles measured.
@@ -377,7 +379,8 @@ TEST_CASE("A hold after the LWD: the specimen stays at rest, and a hold resumes 
   CHECK(extended.peak_deflections_um == plain.peak_deflections_um);
 }
 
-TEST_CASE("an interrupted dry drop resumes from its checkpoint", "[procedures][slow]") {
+TEST_CASE("an interrupted dry drop resumes from its checkpoint",
+          "[virtual-tests][procedures][slow]") {
   // A report-size drop runs for most of an hour: stopping it must lose nothing. The resumed run
   // continues the drop (stage -1, the dry world's checkpoint) and ends bit-identical to a
   // straight run, which also drops (its own empty cache).
@@ -409,7 +412,7 @@ TEST_CASE("an interrupted dry drop resumes from its checkpoint", "[procedures][s
   CHECK(resumed.penetrations_mm == first.penetrations_mm);
 }
 
-TEST_CASE("DCP: cone placement, blows and a resumed run", "[procedures][slow]") {
+TEST_CASE("DCP: cone placement, blows and a resumed run", "[virtual-tests][procedures][slow]") {
   const ProcedureDef def = tiny_procedure(TestKind::kDcp);
   RunControl control;
   control.cache_dir = fresh_dir("dcp-cache");
@@ -460,7 +463,8 @@ TEST_CASE("DCP: cone placement, blows and a resumed run", "[procedures][slow]") 
   CHECK(on_two.initial_penetration_mm == first.initial_penetration_mm);
 }
 
-TEST_CASE("Procedure definitions are validated with the field and range", "[procedures]") {
+TEST_CASE("Procedure definitions are validated with the field and range",
+          "[virtual-tests][procedures]") {
   ProcedureDef d = procedure_preset(TestKind::kLwd, "quick");
   d.lwd.plate_radius_m = 0.2;  // wider than the 130 mm cylinder
   // A SceneError whose field() the CLI reports: "FIELD: MESSAGE".
@@ -496,7 +500,7 @@ TEST_CASE("Procedure definitions are validated with the field and range", "[proc
 TEST_CASE(
     "Checkpoints within a phase: the run goes on unchanged, and one killed after any of "
     "them continues bit-identically",
-    "[procedures][slow]") {
+    "[virtual-tests][procedures][slow]") {
   // A run killed without warning (no Ctrl-C) leaves only its last checkpoint. With
   // checkpoint_every_wall_s that one may lie within a phase. Here one is taken at every chance
   // (every 256 steps), and the first one past 80 % of the drop is copied aside, as a kill would
@@ -549,7 +553,7 @@ TEST_CASE(
   CHECK(resumed.wall_s >= kept.wall_s);
 }
 
-TEST_CASE("The virtual tests' names parse back to their enums", "[procedures]") {
+TEST_CASE("The virtual tests' names parse back to their enums", "[virtual-tests][procedures]") {
   // The saved stage numbers of both tests (progress.json's "stage"), drop = -1.
   CHECK(stage_number(TestKind::kLwd, Stage::kDrop) == -1);
   CHECK(stage_number(TestKind::kLwd, Stage::kLoadCycles) == 3);

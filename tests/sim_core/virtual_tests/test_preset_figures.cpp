@@ -81,7 +81,8 @@ void check_spread(const PresetFigures& f, const std::vector<double>& value,
 
 }  // namespace
 
-TEST_CASE("Preset figures are those of the committed accuracy studies", "[presets]") {
+TEST_CASE("Preset figures are those of the committed accuracy studies",
+          "[virtual-tests][presets]") {
   for (const TestKind kind : {TestKind::kLwd, TestKind::kDcp}) {
     const std::string test = kind == TestKind::kLwd ? "lwd" : "dcp";
     INFO(test);
@@ -170,7 +171,7 @@ TEST_CASE("Preset figures are those of the committed accuracy studies", "[preset
 }
 
 TEST_CASE("Preset figures apply to a preset changed only by the sweep point or the run",
-          "[presets]") {
+          "[virtual-tests][presets]") {
   using wetbase::service::is_unmodified_preset;
   wetbase::sim::ProcedureDef d = wetbase::sim::procedure_preset(TestKind::kLwd, "quick");
   CHECK(is_unmodified_preset(d));
