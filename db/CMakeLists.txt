@@ -9,6 +9,7 @@ add_library(wetbase_db
   queue.cpp
   fits.cpp
   locks.cpp
+  import.cpp
 )
 target_include_directories(wetbase_db PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(wetbase_db PUBLIC SQLite::SQLite3 PRIVATE nlohmann_json::nlohmann_json

@@ -119,32 +119,41 @@ std::optional<RunStatus> Store::fail_job(const Lease& lease, const std::string& 
   });
 }
 
+std::pair<std::int64_t, bool> Store::insert_done_run(std::int64_t sweep_id, const NewRun& run,
+                                                     const ResultRecord& result,
+                                                     const std::vector<History>& histories) {
+  const std::string procedure = canonical_json(run.procedure_json, "procedure");
+  const std::string hash = fnv1a64_hex(procedure);
+  Statement existing(db_,
+                     "SELECT id FROM runs WHERE sweep_id = ?1 AND test = ?2 AND "
+                     "procedure_hash = ?3 AND seed = ?4");
+  existing.bind_all(sweep_id, run.test, hash, run.seed);
+  if (existing.step())
+    return {existing.int64(0), false};
+  if (insert_runs(sweep_id, {run}) != 1) {
+    throw detail::invalid_input("import run", db_.path(), "the run was not inserted");
+  }
+  const std::int64_t run_id = db_.last_insert_rowid();
+  const std::int64_t now = now_unix_ms();
+  Statement done(db_,
+                 "UPDATE runs SET status = 'done', started_unix_ms = ?2, finished_unix_ms = ?2, "
+                 "wall_s = ?3, simulated_s = ?4, time_step_s = ?5, engine_version = ?6, "
+                 "state_hash = ?7 WHERE id = ?1");
+  done.bind_all(run_id, now, result.wall_s, result.simulated_s, result.time_step_s,
+                result.engine_version, result.state_hash)
+      .run();
+  store_result(run_id, result, histories);
+  return {run_id, true};
+}
+
 std::int64_t Store::insert_finished_run(std::int64_t sweep_id, const NewRun& run,
                                         const ResultRecord& result,
                                         const std::vector<History>& histories) {
   return labelled("import run into sweep " + std::to_string(sweep_id), [&] {
     Transaction t(db_, TransactionKind::kImmediate, "import run");
-    const std::string procedure = canonical_json(run.procedure_json, "procedure");
-    const std::string hash = fnv1a64_hex(procedure);
-    Statement existing(db_,
-                       "SELECT id FROM runs WHERE sweep_id = ?1 AND test = ?2 AND "
-                       "procedure_hash = ?3 AND seed = ?4");
-    existing.bind_all(sweep_id, run.test, hash, run.seed);
-    if (existing.step())
-      return existing.int64(0);  // nothing written
-    if (insert_runs(sweep_id, {run}) != 1) {
-      throw detail::invalid_input("import run", db_.path(), "the run was not inserted");
-    }
-    const std::int64_t run_id = db_.last_insert_rowid();
-    const std::int64_t now = now_unix_ms();
-    Statement done(db_,
-                   "UPDATE runs SET status = 'done', started_unix_ms = ?2, finished_unix_ms = ?2, "
-                   "wall_s = ?3, simulated_s = ?4, time_step_s = ?5, engine_version = ?6, "
-                   "state_hash = ?7 WHERE id = ?1");
-    done.bind_all(run_id, now, result.wall_s, result.simulated_s, result.time_step_s,
-                  result.engine_version, result.state_hash)
-        .run();
-    store_result(run_id, result, histories);
+    const auto [run_id, inserted] = insert_done_run(sweep_id, run, result, histories);
+    if (!inserted)
+      return run_id;  // nothing written
     finish_sweep_if_drained(sweep_id);
     t.commit();
     return run_id;

@@ -11,8 +11,10 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "db/import.hpp"
 #include "db/records.hpp"
 #include "db/sqlite.hpp"
 
@@ -72,6 +74,15 @@ class Store {
                                    const ResultRecord& result,
                                    const std::vector<History>& histories = {});
 
+  // Imports results made elsewhere (one file of them), in one transaction: all of them or, on
+  // an Error, none. A result whose test, seed and state hash a done run anywhere in the
+  // database already has is a duplicate: counted, not stored again (so importing a file twice,
+  // or two files holding the same run, stores it once). Every other result is stored as a done
+  // run of the sweep of its sweep_definition_json (found, or created). A new result whose
+  // test, procedure and seed its sweep already holds with another state hash is refused
+  // (kConstraint, naming its origin) rather than dropped.
+  ImportSummary import_results(const std::vector<ImportedResult>& results);
+
   // Requeues the failed runs of a sweep with their attempts reset (the error is kept until the
   // next run ends). Returns how many; reopens the sweep when any.
   int requeue_failed(std::int64_t sweep_id);
@@ -112,6 +123,13 @@ class Store {
 
  private:
   void finish_sweep_if_drained(std::int64_t sweep_id);
+  // In the caller's write transaction: the sweep of a canonical definition, inserted if new.
+  SweepCreated find_or_insert_sweep(const std::string& definition);
+  // In the caller's write transaction: the run as done with its result. {id, true}; or
+  // {the existing run's id, false}, nothing written, when the sweep has the run already.
+  std::pair<std::int64_t, bool> insert_done_run(std::int64_t sweep_id, const NewRun& run,
+                                                const ResultRecord& result,
+                                                const std::vector<History>& histories);
   int insert_runs(std::int64_t sweep_id, const std::vector<NewRun>& runs);
   void store_result(std::int64_t run_id, const ResultRecord& result,
                     const std::vector<History>& histories);

@@ -50,30 +50,37 @@ int Store::insert_runs(std::int64_t sweep_id, const std::vector<NewRun>& runs) {
   return added;
 }
 
+SweepCreated Store::find_or_insert_sweep(const std::string& definition) {
+  const std::string hash = fnv1a64_hex(definition);
+  SweepCreated out;
+  Statement find(db_, "SELECT id, definition_json FROM sweeps WHERE definition_hash = ?1");
+  find.bind_all(hash);
+  if (find.step()) {
+    if (find.text(1) != definition) {
+      throw Error(ErrorKind::kConstraint, 0, 0, "create sweep", db_.path(),
+                  "definition hash " + hash + " collides with sweep " +
+                      std::to_string(find.int64(0)) + " of another definition");
+    }
+    out.sweep_id = find.int64(0);
+    return out;
+  }
+  Statement insert(db_,
+                   "INSERT INTO sweeps (definition_json, definition_hash, created_unix_ms) "
+                   "VALUES (?1, ?2, ?3)");
+  insert.bind_all(definition, hash, now_unix_ms()).run();
+  out.sweep_id = db_.last_insert_rowid();
+  out.created = true;
+  return out;
+}
+
 SweepCreated Store::create_sweep(const std::string& definition_json,
                                  const std::vector<NewRun>& runs) {
   const std::string definition = canonical_json(definition_json, "sweep definition");
-  const std::string hash = fnv1a64_hex(definition);
-  return labelled("create sweep " + hash, [&] {
+  return labelled("create sweep " + fnv1a64_hex(definition), [&] {
     Transaction t(db_, TransactionKind::kImmediate, "create sweep");
-    SweepCreated out;
-    Statement find(db_, "SELECT id, definition_json FROM sweeps WHERE definition_hash = ?1");
-    find.bind_all(hash);
-    if (find.step()) {
-      if (find.text(1) != definition) {
-        throw Error(ErrorKind::kConstraint, 0, 0, "create sweep", db_.path(),
-                    "definition hash " + hash + " collides with sweep " +
-                        std::to_string(find.int64(0)) + " of another definition");
-      }
-      out.sweep_id = find.int64(0);
+    SweepCreated out = find_or_insert_sweep(definition);
+    if (!out.created)
       return out;  // rolls back: nothing was written
-    }
-    Statement insert(db_,
-                     "INSERT INTO sweeps (definition_json, definition_hash, created_unix_ms) "
-                     "VALUES (?1, ?2, ?3)");
-    insert.bind_all(definition, hash, now_unix_ms()).run();
-    out.sweep_id = db_.last_insert_rowid();
-    out.created = true;
     out.runs_added = insert_runs(out.sweep_id, runs);
     if (runs.empty())
       finish_sweep_if_drained(out.sweep_id);

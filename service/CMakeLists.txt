@@ -10,6 +10,7 @@ add_library(wetbase_service_lib
   cmd_test.cpp
   cmd_calib.cpp
   cmd_study.cpp
+  cmd_db.cpp
 )
 target_include_directories(wetbase_service_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(wetbase_service_lib

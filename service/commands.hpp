@@ -19,6 +19,11 @@ int fit_command(const std::vector<std::string>& args);
 int predict_command(const std::vector<std::string>& args);
 // `wetbase study accuracy` (cmd_study.cpp).
 int study_command(const std::vector<std::string>& args);
+// `wetbase db check|backup`, `import`, `export`, `sweep list` (cmd_db.cpp).
+int db_command(const std::vector<std::string>& args);
+int import_command(const std::vector<std::string>& args);
+int export_command(const std::vector<std::string>& args);
+int sweep_command(const std::vector<std::string>& args);
 
 // glibc's tunables the simulating commands restart with (main.cpp: transparent huge pages for
 // the heap, the large arrays taken from it); bench reports whether the first is in effect.

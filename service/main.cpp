@@ -47,6 +47,16 @@ Commands:
         Fit the DEM surfaces and the translation to result records (lwd/dcp --json lines).
   predict --gn G --moisture-pct W [--fit FIT.json] [--table TARGETS.csv] [--json]
         Target deflection, E_LWD and DPI from the target table and, with a fit, the DEM path.
+  import --db FILE RESULTS.jsonl|RESULT.json ...
+        Store result files (lwd/dcp --json objects, or export --format jsonl lines) as
+        finished runs, one sweep per file; a run already in the database is not stored again.
+  export --db FILE --sweep ID|all [--format csv|jsonl]
+        One row per run: provenance and the result's indexed columns (jsonl: the whole result).
+  sweep list --db FILE
+        The sweeps with their run counts and definitions.
+  db check --db FILE | db backup --db FILE --out FILE
+        PRAGMA integrity_check (exit 1 when damaged); a consistent copy (SQLite's backup API).
+        See db/README.md.
 
 Options:
   --help       Show this help (also: wetbase <command> --help)
@@ -92,7 +102,11 @@ constexpr Command kCommands[] = {{"run", wetbase::service::run_command, true},
                                  {"dcp", wetbase::service::dcp_command, true},
                                  {"fit", wetbase::service::fit_command, false},
                                  {"predict", wetbase::service::predict_command, false},
-                                 {"study", wetbase::service::study_command, true}};
+                                 {"study", wetbase::service::study_command, true},
+                                 {"db", wetbase::service::db_command, false},
+                                 {"import", wetbase::service::import_command, false},
+                                 {"export", wetbase::service::export_command, false},
+                                 {"sweep", wetbase::service::sweep_command, false}};
 
 const Command* command_named(const std::string& name) {
   for (const Command& c : kCommands) {
