@@ -30,8 +30,9 @@ constexpr const char* kExportUsage =
 constexpr const char* kSweepUsage = "usage: wetbase sweep list --db FILE\n";
 
 // A database error: on stderr "wetbase COMMAND: " and its message. Exit 2 when the file given
-// is not one this wetbase can use (missing, another program's, a newer schema) or the db layer
-// refused an argument; 1 for the rest (locked, disk full, damaged, I/O).
+// is not one this wetbase can use (missing, another program's, a newer schema), the db layer
+// refused an argument, or the input conflicts with what is stored (a constraint); 1 for the
+// rest (locked, disk full, damaged, I/O).
 int db_failure(const char* command, const db::Error& e) {
   std::fprintf(stderr, "wetbase %s: %s\n", command, e.what());
   switch (e.kind()) {
@@ -39,6 +40,7 @@ int db_failure(const char* command, const db::Error& e) {
     case db::ErrorKind::kNotADatabase:
     case db::ErrorKind::kSchemaTooNew:
     case db::ErrorKind::kInvalidInput:
+    case db::ErrorKind::kConstraint:
       return 2;
     default:
       return 1;
@@ -108,6 +110,7 @@ int db_backup(const std::string& path, const std::string& out) {
 // One source file read: its results.
 struct SourceFile {
   std::string path;
+  std::string sweep_definition;  // of its result objects (export lines name their own)
   std::vector<db::ImportedResult> results;
   int unfinished = 0;  // export lines of runs without a result
 };
@@ -124,7 +127,7 @@ std::string import_definition(const std::string& path) {
 void add_result(SourceFile& file, const std::string& text, const std::string& origin,
                 std::vector<std::string>& errors) {
   try {
-    if (auto r = db::imported_result_from_json(text, origin, import_definition(file.path)))
+    if (auto r = db::imported_result_from_json(text, origin, file.sweep_definition))
       file.results.push_back(std::move(*r));
     else
       ++file.unfinished;
@@ -136,7 +139,7 @@ void add_result(SourceFile& file, const std::string& text, const std::string& or
 // A .json file is one result; any other is JSON Lines, skipping blank lines and '#' comments
 // (bench/results files start with one naming the machine and the commit).
 SourceFile read_source(const std::string& path, std::vector<std::string>& errors) {
-  SourceFile file{path, {}, 0};
+  SourceFile file{path, import_definition(path), {}, 0};
   const std::string text = read_input_file(path);
   if (std::filesystem::path(path).extension() == ".json") {
     add_result(file, text, path, errors);
@@ -188,7 +191,17 @@ int import_files(const std::string& db_path, const std::vector<std::string>& pat
   db::Store store(db_path);
   int imported = 0, total = 0;
   for (const SourceFile& f : files) {
-    const db::ImportSummary s = store.import_results(f.results);
+    db::ImportSummary s;
+    try {
+      s = store.import_results(f.results);
+    } catch (const db::Error& e) {
+      const int code = db_failure("import", e);
+      std::fprintf(
+          stderr,
+          "wetbase import: nothing of %s was imported (the files before it were: %d new runs)\n",
+          f.path.c_str(), imported);
+      return code;
+    }
     print_import(f, s);
     imported += s.imported;
     total += static_cast<int>(f.results.size());

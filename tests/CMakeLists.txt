@@ -262,6 +262,9 @@ set_tests_properties(cli.db_newer_refused PROPERTIES FIXTURES_REQUIRED db_newer)
 set_tests_properties(cli.db_reimport cli.db_export_matches_sources cli.db_export_import_roundtrip
                      cli.db_backup PROPERTIES FIXTURES_REQUIRED db_cli)
 add_test(NAME cli.db_import_malformed COMMAND ${DB_CLI} malformed ${WETBASE_EXE} ${DB_DIR} ${DB_QUICK})
+add_test(NAME cli.db_import_conflict
+         COMMAND ${DB_CLI} conflict ${WETBASE_EXE} ${DB_DIR}
+                 ${PROJECT_SOURCE_DIR}/bench/results/report/report-lwd-dry-s1.json)
 # Refusals of the arguments: exit 2, the field named.
 add_test(NAME cli.db_check_missing_file
          COMMAND ${EXPECT} 2 "wetbase db: open database on .*no-such.db" --

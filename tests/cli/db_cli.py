@@ -8,6 +8,8 @@ Usage:
                                                 and compare the two exports
   db_cli.py malformed WETBASE DIR GOOD.jsonl    bad lines are refused with file:line, nothing
                                                 is imported, not even from a good file beside
+  db_cli.py conflict WETBASE DIR GOOD.json       a file whose line 2 is line 1 with another state
+                                                hash is refused whole; the file before it stays
   db_cli.py corrupt SRC DST                     DST: a copy of SRC with a page in the middle
                                                 overwritten
   db_cli.py stale-index SRC DST                 DST: a copy of SRC whose results index is
@@ -162,6 +164,26 @@ def malformed(wetbase, folder, good):
     check(not os.path.exists(db), "no database was written, not even from the good file")
 
 
+def conflict(wetbase, folder, good):
+    bad_file, db = os.path.join(folder, "conflict.jsonl"), os.path.join(folder, "conflict.db")
+    remove_db(db)
+    line = json.load(open(good))
+    other = dict(line, state_hash="0123456789abcdef")
+    with open(bad_file, "w") as f:
+        f.write(json.dumps(dict(line, state_hash="fedcba9876543210")) + "\n")
+        f.write(json.dumps(other) + "\n")
+    proc = run([wetbase, "import", "--db", db, good, bad_file], want=2)
+    print(proc.stdout + proc.stderr, end="")
+    check(re.search(r"conflict\.jsonl:2: sweep \d+ has run \d+ of the same test, procedure and "
+                    r"seed with another state hash", proc.stderr) is not None,
+          "line 2 is named as the conflict")
+    check("nothing of " + bad_file + " was imported" in proc.stderr, "the file is named as refused")
+    out = run([wetbase, "export", "--db", db, "--sweep", "all"]).stdout
+    hashes = [r["state_hash"] for r in csv.DictReader(io.StringIO(out))]
+    check(hashes == [line["state_hash"]],
+          f"only the file before it was imported (state hashes {hashes}): line 1 rolled back")
+
+
 def corrupt(src, dst):
     remove_db(dst)  # a stale -wal beside it would be replayed into the copy
     shutil.copyfile(src, dst)
@@ -209,6 +231,8 @@ def main(argv):
         roundtrip(*args)
     elif mode == "malformed":
         malformed(*args)
+    elif mode == "conflict":
+        conflict(*args)
     elif mode == "corrupt":
         corrupt(*args)
     elif mode == "stale-index":
