@@ -132,3 +132,84 @@ foreach(instrument_scene lwd-cycle dcp-blow)
            ${CMAKE_CURRENT_BINARY_DIR}/bench-cache ${instrument_scene})
   set_tests_properties(cli.bench_${instrument_scene} PROPERTIES FIXTURES_REQUIRED bench_bed)
 endforeach()
+
+# --- the database commands (issue [database]): import, export, sweep list, db check|backup --
+# On real files: the committed result files of bench/results imported into a fresh database in
+# the build folder (scratch files there, removed before each writes them).
+set(DB_CLI python3 ${CMAKE_CURRENT_SOURCE_DIR}/db_cli.py)
+set(DB_DIR ${CMAKE_CURRENT_BINARY_DIR}/db-cli)
+file(MAKE_DIRECTORY ${DB_DIR})
+set(DB_QUICK ${PROJECT_SOURCE_DIR}/bench/results/sweep-quick.jsonl)
+file(GLOB DB_REPORT_RESULTS ${PROJECT_SOURCE_DIR}/bench/results/report/*.json)
+list(LENGTH DB_REPORT_RESULTS db_report_count)
+math(EXPR db_file_count "${db_report_count} + 1")
+add_test(NAME cli.db_import
+         COMMAND ${EXPECT} 0
+                 "sweep-quick.jsonl: 24 results, 24 imported, 0 already in the database \\(sweep 1, new\\).*imported [0-9]+ of [0-9]+ results from ${db_file_count} files"
+                 --clean ${DB_DIR}/cli.db --clean ${DB_DIR}/cli.db-wal --clean ${DB_DIR}/cli.db-shm --
+                 ${WETBASE_EXE} import --db ${DB_DIR}/cli.db ${DB_QUICK} ${DB_REPORT_RESULTS})
+set_tests_properties(cli.db_import PROPERTIES FIXTURES_SETUP db_cli)
+# Idempotent: the same files again store nothing (a run is known by test, seed and state hash).
+add_test(NAME cli.db_reimport
+         COMMAND ${EXPECT} 0 "sweep-quick.jsonl: 24 results, 0 imported, 24 already in the database\n.*imported 0 of [0-9]+ results"
+                 --not "[1-9][0-9]* imported" --
+                 ${WETBASE_EXE} import --db ${DB_DIR}/cli.db ${DB_QUICK} ${DB_REPORT_RESULTS})
+# The export has one row per distinct result, with the numbers of the source files exactly.
+add_test(NAME cli.db_export_matches_sources
+         COMMAND ${DB_CLI} export-check ${WETBASE_EXE} ${DB_DIR}/cli.db ${DB_QUICK} ${DB_REPORT_RESULTS})
+# An export (jsonl) seeds a fresh database that exports the same rows.
+add_test(NAME cli.db_export_import_roundtrip
+         COMMAND ${DB_CLI} roundtrip ${WETBASE_EXE} ${DB_DIR}/cli.db ${DB_DIR})
+add_test(NAME cli.db_backup
+         COMMAND ${EXPECT} 0 "cli.db: backed up to .*backup.db \\([0-9]+ bytes\\)"
+                 --clean ${DB_DIR}/backup.db --clean ${DB_DIR}/backup.db-wal
+                 --clean ${DB_DIR}/backup.db-shm -- ${WETBASE_EXE} db backup --db ${DB_DIR}/cli.db
+                 --out ${DB_DIR}/backup.db)
+set_tests_properties(cli.db_backup PROPERTIES FIXTURES_SETUP db_backup)
+add_test(NAME cli.db_check_backup
+         COMMAND ${EXPECT} 0 "backup.db: ok" -- ${WETBASE_EXE} db check --db ${DB_DIR}/backup.db)
+set_tests_properties(cli.db_check_backup PROPERTIES FIXTURES_REQUIRED db_backup)
+add_test(NAME cli.db_corrupt_copy
+         COMMAND ${DB_CLI} corrupt ${DB_DIR}/backup.db ${DB_DIR}/corrupt.db)
+add_test(NAME cli.db_check_corrupt
+         COMMAND ${EXPECT} 1 "corrupt.db: damaged.*(malformed|restore the last backup)" --not "corrupt.db: ok" --
+                 ${WETBASE_EXE} db check --db ${DB_DIR}/corrupt.db)
+set_tests_properties(cli.db_corrupt_copy PROPERTIES FIXTURES_SETUP db_corrupt
+                     FIXTURES_REQUIRED db_backup)
+set_tests_properties(cli.db_check_corrupt PROPERTIES FIXTURES_REQUIRED db_corrupt)
+add_test(NAME cli.db_stale_index_copy
+         COMMAND ${DB_CLI} stale-index ${DB_DIR}/backup.db ${DB_DIR}/stale-index.db)
+add_test(NAME cli.db_check_stale_index
+         COMMAND ${EXPECT} 1 "stale-index.db: damaged \\([0-9]+ problems; restore the last backup\\):\n  row 1 missing from index results_tau_friction" --
+                 ${WETBASE_EXE} db check --db ${DB_DIR}/stale-index.db)
+set_tests_properties(cli.db_stale_index_copy PROPERTIES FIXTURES_SETUP db_stale_index
+                     FIXTURES_REQUIRED db_backup)
+set_tests_properties(cli.db_check_stale_index PROPERTIES FIXTURES_REQUIRED db_stale_index)
+add_test(NAME cli.db_newer_copy COMMAND ${DB_CLI} newer ${DB_DIR}/backup.db ${DB_DIR}/newer.db 99)
+add_test(NAME cli.db_newer_refused
+         COMMAND ${EXPECT} 2 "newer.db: its schema version 99 is newer than this wetbase knows \\(version [0-9]+\\)" --
+                 ${WETBASE_EXE} export --db ${DB_DIR}/newer.db --sweep all)
+set_tests_properties(cli.db_newer_copy PROPERTIES FIXTURES_SETUP db_newer
+                     FIXTURES_REQUIRED db_backup)
+set_tests_properties(cli.db_newer_refused PROPERTIES FIXTURES_REQUIRED db_newer)
+set_tests_properties(cli.db_reimport cli.db_export_matches_sources cli.db_export_import_roundtrip
+                     cli.db_backup PROPERTIES FIXTURES_REQUIRED db_cli)
+add_test(NAME cli.db_import_malformed COMMAND ${DB_CLI} malformed ${WETBASE_EXE} ${DB_DIR} ${DB_QUICK})
+add_test(NAME cli.db_import_conflict
+         COMMAND ${DB_CLI} conflict ${WETBASE_EXE} ${DB_DIR}
+                 ${PROJECT_SOURCE_DIR}/bench/results/report/report-lwd-dry-s1.json)
+# Refusals of the arguments: exit 2, the field named.
+add_test(NAME cli.db_check_missing_file
+         COMMAND ${EXPECT} 2 "wetbase db: open database on .*no-such.db" --
+                 ${WETBASE_EXE} db check --db ${DB_DIR}/no-such.db)
+add_test(NAME cli.db_export_bad_format
+         COMMAND ${EXPECT} 2 "--format: must be csv or jsonl \\(got 'xml'\\)" --
+                 ${WETBASE_EXE} export --db ${DB_DIR}/cli.db --sweep all --format xml)
+add_test(NAME cli.db_export_unknown_sweep
+         COMMAND ${EXPECT} 2 "--sweep: no sweep 9999 in" --not "run_id," --
+                 ${WETBASE_EXE} export --db ${DB_DIR}/cli.db --sweep 9999)
+add_test(NAME cli.db_import_needs_files
+         COMMAND ${EXPECT} 2 "\\(files\\): expected one or more" --
+                 ${WETBASE_EXE} import --db ${DB_DIR}/unused.db)
+set_tests_properties(cli.db_export_bad_format cli.db_export_unknown_sweep PROPERTIES
+                     FIXTURES_REQUIRED db_cli)
