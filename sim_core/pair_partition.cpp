@@ -12,6 +12,8 @@
 #include <type_traits>
 #include <variant>
 
+// kernel_clones.hpp says whether the x86 paths (the ghosts' streamed stores) are compiled.
+#include "sim_core/kernel_clones.hpp"
 #include "sim_core/load_balance.hpp"
 #include "sim_core/world.hpp"
 #include "sim_core/world_internal.hpp"
