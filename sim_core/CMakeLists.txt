@@ -25,6 +25,9 @@ target_link_libraries(wetbase_sim_core PUBLIC Threads::Threads PRIVATE wetbase_w
 # No contraction into fused multiply-add: the kernel's AVX2 / AVX-512 versions must round like
 # the portable one (bit-identical results on every machine).
 target_compile_options(wetbase_sim_core PRIVATE -fno-math-errno -ffp-contract=off)
+# WETBASE_X86_INTRINSICS (kernel_clones.hpp) is 0 or 1 and tested with #if: an undefined macro in
+# an #if is an error, so a file that tests it without the header cannot compile.
+target_compile_options(wetbase_sim_core PRIVATE -Wundef)
 # The batched kernels (contact_batch.cpp; the liquid bridges' gap forces in liquid_bridge.cpp)
 # compute both sides of their selects (a division or square root whose lane is then discarded);
 # telling the compiler that nothing traps lets it vectorise them. Floating-point exceptions are

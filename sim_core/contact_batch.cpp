@@ -81,7 +81,7 @@ void gather_portable(ContactBatch& b, std::size_t begin, std::size_t end, const 
   }
 }
 
-#ifdef WETBASE_X86_INTRINSICS
+#if WETBASE_X86_INTRINSICS
 // The lanes' arrays the gathers write, field by field; motion[side][0 velocity, 1 spin][d].
 struct LaneFields {
   double* delta[3];
@@ -358,7 +358,7 @@ WETBASE_AVX2 void gather_transposed(ContactBatch& b, std::size_t count, const Pa
 // the transposed loads faster still; so AMD machines fill without the gathers. On Intel the
 // AVX-512 gathers beat the copy (docs/decisions.md#fill-per-machine).
 PairGather machine_gather() {
-#ifdef WETBASE_X86_INTRINSICS
+#if WETBASE_X86_INTRINSICS
   if (__builtin_cpu_is("amd"))
     return pair_gather_supported(PairGather::kAvx2Transposed) ? PairGather::kAvx2Transposed
                                                               : PairGather::kPortable;
@@ -387,7 +387,7 @@ void gather_lanes(ContactBatch& batch, std::size_t count, const PairSources& fro
                       from.ghost_records,
                       &from.coefficients[0].normal_stiffness,
                       &from.tangential_history_m[0].x};
-#ifdef WETBASE_X86_INTRINSICS
+#if WETBASE_X86_INTRINSICS
   const bool ghosts = from.ghost_records != nullptr;
   switch (resolved(path)) {
     case PairGather::kAvx512:
@@ -425,7 +425,7 @@ bool pair_gather_supported(PairGather path) {
     case PairGather::kMachine:
     case PairGather::kPortable:
       return true;
-#ifdef WETBASE_X86_INTRINSICS
+#if WETBASE_X86_INTRINSICS
     case PairGather::kAvx2:
     case PairGather::kAvx2Transposed:
       return cpu_has_avx2();
@@ -807,7 +807,7 @@ void unpack_law_lanes(ContactBatch& b, const ContactBatch& packed, const unsigne
 // Bit l set where flag[l] != 0, for lanes [0, count): four lanes a compare with AVX2, where the
 // one-lane loop's counter made each lane wait on the last.
 static_assert(ContactBatch::kCapacity <= 64, "the near-limit lanes are listed in 64 bits");
-#ifdef WETBASE_X86_INTRINSICS
+#if WETBASE_X86_INTRINSICS
 // Lanes [0, whole), whole a multiple of four.
 WETBASE_AVX2 std::uint64_t nonzero_groups_avx2(const double* flag, std::size_t whole) {
   std::uint64_t mask = 0;
@@ -822,7 +822,7 @@ WETBASE_AVX2 std::uint64_t nonzero_groups_avx2(const double* flag, std::size_t w
 std::uint64_t nonzero_lanes(const double* flag, std::size_t count) {
   std::uint64_t mask = 0;
   std::size_t l = 0;
-#ifdef WETBASE_X86_INTRINSICS
+#if WETBASE_X86_INTRINSICS
   static const bool avx2 = cpu_has_avx2();
   if (avx2) {
     l = count / 4 * 4;
@@ -889,7 +889,7 @@ namespace {
                    Vec3{b.torque_second_x[l], b.torque_second_y[l], b.torque_second_z[l]});
 }
 
-#ifdef WETBASE_X86_INTRINSICS
+#if WETBASE_X86_INTRINSICS
 // GCC 12 warns that the unpack and extract intrinsics' pass-through operand
 // (_mm512_undefined_pd, never read under their all-ones mask) may be used uninitialised once
 // they are inlined here; a false positive of those headers.
@@ -968,7 +968,7 @@ WETBASE_AVX512 void add_pair_results_avx512(const ContactBatch& b, std::size_t c
 
 void add_pair_results_batch(const ContactBatch& b, std::size_t count, PaddedVec3* force_N,
                             PaddedVec3* torque_N_m, Vec3* history) {
-#ifdef WETBASE_X86_INTRINSICS
+#if WETBASE_X86_INTRINSICS
   static const bool avx512 = cpu_has_avx512();
   if (avx512)
     return add_pair_results_avx512(b, count, force_N, torque_N_m, &history[0].x);

@@ -2,7 +2,7 @@
 
 #include "sim_core/kernel_clones.hpp"
 
-#ifdef WETBASE_X86_INTRINSICS
+#if WETBASE_X86_INTRINSICS
 #include <immintrin.h>
 #endif
 
@@ -35,7 +35,7 @@ DisplacementFlags kick_drift_scalar(const KickDriftArrays& a, std::size_t begin,
   return {moved != 0, moved_active != 0};
 }
 
-#ifdef WETBASE_X86_INTRINSICS
+#if WETBASE_X86_INTRINSICS
 // Intrinsics, because GCC 12 leaves the fused loop above scalar (the tests' sums of three
 // interleaved components), and split into a vectorised kick and a second pass for the tests it
 // rereads the positions, which ran slower than this one pass (docs/decisions.md#avx2-kick).
@@ -154,7 +154,7 @@ WETBASE_AVX2 DisplacementFlags kick_drift_avx2(const KickDriftArrays& a, std::si
 DisplacementFlags kick_drift(const KickDriftArrays& a, std::size_t begin, std::size_t end,
                              double dt_s, double build_limit_sq, double filter_limit_sq,
                              KickDriftPath path) {
-#ifdef WETBASE_X86_INTRINSICS
+#if WETBASE_X86_INTRINSICS
   static const bool avx2 = cpu_has_avx2();
   if (path == KickDriftPath::kMachine && avx2) {
     return a.filter_limit_sq != nullptr
@@ -170,7 +170,7 @@ DisplacementFlags kick_drift(const KickDriftArrays& a, std::size_t begin, std::s
 
 void half_kick(const KickDriftArrays& a, std::size_t begin, std::size_t end, double dt_s,
                KickDriftPath path) {
-#ifdef WETBASE_X86_INTRINSICS
+#if WETBASE_X86_INTRINSICS
   static const bool avx2 = cpu_has_avx2();
   if (path == KickDriftPath::kMachine && avx2)
     return half_kick_avx2(a, begin, end, dt_s);

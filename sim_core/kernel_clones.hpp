@@ -30,4 +30,8 @@ inline bool cpu_has_avx512() {
   return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
 }
 }  // namespace wetbase::sim
+#else
+// 0, not undefined: the files that test it use #if, and the engine builds with -Wundef, so a
+// file that forgot this header fails to compile instead of silently taking the portable path.
+#define WETBASE_X86_INTRINSICS 0
 #endif

@@ -18,7 +18,7 @@
 #include "sim_core/world.hpp"
 #include "sim_core/world_internal.hpp"
 
-#ifdef WETBASE_X86_INTRINSICS
+#if WETBASE_X86_INTRINSICS
 #include <immintrin.h>
 #endif
 
@@ -303,7 +303,7 @@ void pack_ghosts(const Model& m, const State& s, PairPartition& p, std::size_t b
     const std::uint32_t i = p.ghost_particle[g];
     const PairPartition::Ghost record{s.position_m[i], s.velocity_m_per_s[i],
                                       s.angular_velocity_rad_per_s[i], m.radius_m[i]};
-#ifdef WETBASE_X86_INTRINSICS
+#if WETBASE_X86_INTRINSICS
     // Non-temporal stores: the other block's core read these lines last step, so an ordinary
     // store first asks that core for each line (and pulls it back into this one) only to
     // overwrite it (docs/decisions.md#ghost-packing). The record is
@@ -321,7 +321,7 @@ void pack_ghosts(const Model& m, const State& s, PairPartition& p, std::size_t b
     p.ghost[g] = record;
 #endif
   }
-#ifdef WETBASE_X86_INTRINSICS
+#if WETBASE_X86_INTRINSICS
   // Streamed stores are weakly ordered: fenced before the barrier that hands them over.
   _mm_sfence();
 #endif

@@ -39,27 +39,6 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-// Runs f in a forked child and returns its exit status (f's return value; 100 if it threw, 101
-// for anything else). The child leaves with _exit: no destructor of the parent's objects runs
-// twice. Open no connection before forking that the child could inherit and use.
-inline int in_child(const std::function<int()>& f) {
-  const pid_t pid = fork();
-  if (pid < 0)
-    throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    int code = 101;
-    try {
-      code = f();
-    } catch (...) {
-      code = 100;
-    }
-    _exit(code);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
 // A started child, waited for by wait().
 class Child {
  public:
@@ -86,6 +65,13 @@ class Child {
  private:
   pid_t pid_ = -1;
 };
+
+// Runs f in a forked child and returns its exit status (f's return value; 100 if it threw, 101
+// for anything else). The child leaves with _exit: no destructor of the parent's objects runs
+// twice. Open no connection before forking that the child could inherit and use.
+inline int in_child(const std::function<int()>& f) {
+  return Child(f).wait();
+}
 
 // n LWD runs with seeds 1..n at one procedure.
 inline std::vector<NewRun> lwd_runs(int n, const std::string& procedure = R"({"preset":"quick"})") {
