@@ -2,6 +2,7 @@
 
 // Shared by the store's source files; not part of db/'s interface.
 
+#include <cstdint>
 #include <string>
 #include <utility>
 
@@ -37,5 +38,8 @@ inline constexpr const char* kResultColumns =
     "dpi_mm_per_blow, solid_fraction, fill_height_mm";
 inline constexpr int kResultColumnCount = 9;
 ResultRecord read_result_columns(const Statement& s, int first_column);
+// A sweep that gained work (new runs, failed runs requeued) is active again; inside the
+// caller's transaction.
+void reopen_sweep(Database& db, std::int64_t sweep_id);
 
 }  // namespace wetbase::db::detail

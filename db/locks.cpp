@@ -51,12 +51,8 @@ int Store::requeue_failed(std::int64_t sweep_id) {
                 "finished_unix_ms = NULL WHERE sweep_id = ?1 AND status = 'failed'");
     s.bind_all(sweep_id).run();
     const int n = db_.changes();
-    if (n > 0) {
-      Statement reopen(db_,
-                       "UPDATE sweeps SET status = 'active', finished_unix_ms = NULL "
-                       "WHERE id = ?1");
-      reopen.bind_all(sweep_id).run();
-    }
+    if (n > 0)
+      detail::reopen_sweep(db_, sweep_id);
     t.commit();
     return n;
   });

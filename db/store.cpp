@@ -20,6 +20,12 @@ Error invalid_input(const std::string& operation, const std::string& path,
   return Error(ErrorKind::kInvalidInput, 0, 0, operation, path, detail);
 }
 
+void reopen_sweep(Database& db, std::int64_t sweep_id) {
+  Statement reopen(db,
+                   "UPDATE sweeps SET status = 'active', finished_unix_ms = NULL WHERE id = ?1");
+  reopen.bind_all(sweep_id).run();
+}
+
 RunRecord read_run(const Statement& s, int c) {
   RunRecord r;
   r.id = s.int64(c + 0);

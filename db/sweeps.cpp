@@ -96,12 +96,8 @@ int Store::add_runs(std::int64_t sweep_id, const std::vector<NewRun>& runs) {
       throw detail::invalid_input("add runs", db_.path(), "no sweep " + std::to_string(sweep_id));
     }
     const int added = insert_runs(sweep_id, runs);
-    if (added > 0) {
-      Statement reopen(db_,
-                       "UPDATE sweeps SET status = 'active', finished_unix_ms = NULL "
-                       "WHERE id = ?1");
-      reopen.bind_all(sweep_id).run();
-    }
+    if (added > 0)
+      detail::reopen_sweep(db_, sweep_id);
     t.commit();
     return added;
   });
