@@ -1,5 +1,8 @@
 #include "db/sqlite.hpp"
 
+#include <chrono>
+#include <thread>
+
 #include <sqlite3.h>
 
 #include <cerrno>
@@ -37,10 +40,25 @@ Database::Database(const std::string& path, const OpenOptions& options)
     sqlite3_busy_timeout(db_, options.busy_timeout_ms);
     // journal_mode is the first statement to read the file: a file that is not SQLite fails
     // here with SQLITE_NOTADB.
-    Statement wal(*this, "PRAGMA journal_mode=WAL");
-    if (!wal.step() || wal.text(0) != "wal") {
-      throw Error(ErrorKind::kOther, 0, 0, "open database", path_,
-                  "could not switch to WAL journal mode");
+    // Switching a fresh file to WAL takes an exclusive lock, and SQLite answers SQLITE_BUSY at
+    // once, without the busy handler, while another process opens the same fresh file (seen:
+    // four workers starting together). So the switch is retried, every 10 ms, up to the busy
+    // timeout.
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::milliseconds(options.busy_timeout_ms);
+    for (;;) {
+      try {
+        Statement wal(*this, "PRAGMA journal_mode=WAL");
+        if (!wal.step() || wal.text(0) != "wal") {
+          throw Error(ErrorKind::kOther, 0, 0, "open database", path_,
+                      "could not switch to WAL journal mode");
+        }
+        break;
+      } catch (const Error& e) {
+        if (e.kind() != ErrorKind::kBusy || std::chrono::steady_clock::now() >= deadline)
+          throw;
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
     }
     exec("PRAGMA synchronous=FULL; PRAGMA foreign_keys=ON;", "open database");
   } catch (const Error& e) {
